@@ -1,0 +1,166 @@
+"""The ``obman-gen`` command line.
+
+A project error (:class:`obman_gen.errors.ObmanError`) is printed in one line and exits with status 2.
+Commands stay thin: each calls one function of the module that owns the work.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import click
+
+from obman_gen.errors import ObmanError
+from obman_gen.recipe import all_keys, keys_markdown, load_recipe, to_toml
+
+
+class _Group(click.Group):
+    def invoke(self, ctx):
+        try:
+            return super().invoke(ctx)
+        except ObmanError as e:
+            click.echo(f"error: {e}", err=True)
+            ctx.exit(2)
+
+
+def _parse_set(values: tuple[str, ...]) -> dict:
+    """``--set section.key=value`` with the value read as TOML (so 3, 0.5, true, "x", [1, 2] work)."""
+    import tomllib
+
+    out = {}
+    for item in values:
+        name, sep, raw = item.partition("=")
+        if not sep:
+            raise ObmanError(f"--set {item}: give section.key=value, e.g. --set dataset.seed=3")
+        try:
+            out[name.strip()] = tomllib.loads(f"v = {raw}")["v"]
+        except tomllib.TOMLDecodeError:
+            out[name.strip()] = raw
+    return out
+
+
+recipe_option = click.option("--recipe", "recipe_path", required=True, metavar="R",
+                             help="Recipe TOML file, or the name of a shipped recipe (e.g. smoke).")
+set_option = click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE",
+                          help="Override a recipe key, e.g. --set image.width=128 (repeatable).")
+
+
+def _later(issue: int, what: str) -> None:
+    click.echo(f"obman-gen: {what} is not implemented yet (tracked in issue {issue}).", err=True)
+    sys.exit(2)
+
+
+@click.group(cls=_Group, context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(package_name="obman-gen")
+def main() -> None:
+    """Generate ObMan-style synthetic images of hands grasping objects, with exact labels."""
+
+
+@main.group()
+def recipe() -> None:
+    """Inspect recipes: the resolved keys of one, or every key there is."""
+
+
+@recipe.command("show")
+@click.argument("recipe_path", metavar="R")
+@set_option
+@click.option("--json", "as_json", is_flag=True, help="Print JSON instead of TOML.")
+def recipe_show(recipe_path: str, overrides: tuple[str, ...], as_json: bool) -> None:
+    """Print recipe R with extends and defaults resolved."""
+    r = load_recipe(recipe_path, _parse_set(overrides))
+    click.echo(json.dumps(r.to_dict(), indent=2) if as_json else to_toml(r), nl=not as_json)
+    if as_json:
+        click.echo()
+
+
+@recipe.command("keys")
+@click.option("--markdown", is_flag=True, help="Print the README's recipe reference table.")
+def recipe_keys(markdown: bool) -> None:
+    """List every recipe key with its type, default and meaning."""
+    if markdown:
+        click.echo(keys_markdown())
+        return
+    for k in all_keys():
+        default = list(k.default) if isinstance(k.default, tuple) else k.default
+        click.echo(f"{k.name}  ({k.allowed()})  default {default!r}\n    {k.doc}")
+
+
+@main.group()
+def objects() -> None:
+    """Object meshes: the processed, watertight catalog."""
+
+
+@objects.command("build")
+@recipe_option
+@set_option
+@click.option("--out", type=click.Path(path_type=Path), default=None,
+              help="Catalog folder (default: the stage cache).")
+def objects_build(recipe_path: str, overrides: tuple[str, ...], out: Path | None) -> None:
+    """Build the watertight object catalog of a recipe (cached by inputs)."""
+    _later(3, "objects build")
+
+
+@main.command()
+@recipe_option
+@set_option
+@click.option("--objects", "objects_dir", type=click.Path(path_type=Path), default=None,
+              help="An object catalog folder (default: build it).")
+@click.option("--out", type=click.Path(path_type=Path), required=True, help="Grasp folder.")
+def grasp(recipe_path: str, overrides: tuple[str, ...], objects_dir: Path | None, out: Path) -> None:
+    """Search grasps for every object of the catalog and keep the best."""
+    _later(4, "grasp")
+
+
+@main.command()
+@recipe_option
+@set_option
+@click.option("--split", type=click.Choice(["train", "val", "test"]), default="train")
+@click.option("--index", type=int, required=True, help="Sample index within the split.")
+def scene(recipe_path: str, overrides: tuple[str, ...], split: str, index: int) -> None:
+    """Print the SceneSpec of one sample as JSON (no rendering)."""
+    _later(5, "scene")
+
+
+@main.command()
+@recipe_option
+@set_option
+@click.option("--out", type=click.Path(path_type=Path), required=True, help="Dataset folder.")
+@click.option("--split", type=click.Choice(["train", "val", "test"]), default=None, help="Only this split.")
+@click.option("--shard", default=None, metavar="I/N", help="Render shard I of N (0-based).")
+@click.option("--workers", type=int, default=1, help="Local Dask worker processes.")
+@click.option("--scheduler", default=None, metavar="ADDRESS", help="An existing Dask scheduler.")
+def render(recipe_path: str, overrides: tuple[str, ...], out: Path, split: str | None, shard: str | None,
+           workers: int, scheduler: str | None) -> None:
+    """Build missing stage products, then render samples into an ObMan-format dataset."""
+    _later(7, "render")
+
+
+@main.command()
+@click.argument("dataset", type=click.Path(path_type=Path))
+@click.option("--json", "as_json", is_flag=True, help="Print the report as JSON.")
+def validate(dataset: Path, as_json: bool) -> None:
+    """Check every sample of a dataset against its labels."""
+    _later(8, "validate")
+
+
+@main.command()
+@click.argument("dataset", type=click.Path(path_type=Path))
+@click.option("--out", type=click.Path(path_type=Path), required=True)
+def stats(dataset: Path, out: Path) -> None:
+    """Plots and JSON of grasp quality, balance, visibility and plausibility."""
+    _later(8, "stats")
+
+
+@main.command()
+@click.argument("dataset", type=click.Path(path_type=Path))
+@click.option("--out", type=click.Path(path_type=Path), required=True)
+@click.option("-n", "count", type=int, default=16)
+def preview(dataset: Path, out: Path, count: int) -> None:
+    """A contact sheet of samples with their labels drawn on."""
+    _later(8, "preview")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,13 @@
+"""The project's error: something a user caused and can fix (bad recipe, missing file, broken mesh).
+
+Its message names the file, key or object and says what to do. The CLI prints it in one line and
+exits with status 2; anything else is a bug and keeps its traceback.
+"""
+
+
+class ObmanError(Exception):
+    """A user-fixable problem; the message is one line naming the culprit and the remedy."""
+
+
+class RecipeError(ObmanError):
+    """A recipe that cannot be used as written."""

@@ -1,0 +1,441 @@
+"""Recipes: the TOML files that define a dataset variant, as typed, frozen dataclasses.
+
+Every key lives in exactly one place: a field of one section dataclass below, with its type, its
+default and its meaning (``doc``), and optionally the values it allows (``choices``, ``lo``/``hi``)
+or that it names a file (``path``). ``obman-gen recipe keys`` and the README's recipe reference are
+generated from these fields.
+
+A recipe file may say ``extends = "obman.toml"`` (relative to itself): the parent is loaded first
+and the child's keys override it, section by section. Relative paths in a recipe are resolved
+against the file that sets them.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import tomllib
+import typing
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from obman_gen.errors import RecipeError
+
+CATEGORIES = ("bottle", "bowl", "can", "jar", "knife", "cellphone", "camera", "remote", "mug")
+RECIPES_DIR = Path(__file__).resolve().parent.parent / "recipes"
+
+
+def key(default: Any, doc: str, *, choices: tuple | None = None, lo: float | None = None,
+        hi: float | None = None, path: bool = False) -> Any:
+    """A recipe key: its default, its meaning and the values it allows."""
+    meta = {"doc": doc, "choices": choices, "lo": lo, "hi": hi, "path": path}
+    if isinstance(default, (list, tuple)):
+        return field(default_factory=lambda: tuple(default), metadata=meta)
+    return field(default=default, metadata=meta)
+
+
+@dataclass(frozen=True)
+class DatasetConfig:
+    name: str = key("obman", "Name recorded in dataset.json.")
+    seed: int = key(0, "Recipe seed: sample i of split s draws from a Generator built from (seed, s, i).", lo=0)
+    train: int = key(141550, "Number of train sample indices (ids of rejected samples are skipped).", lo=0)
+    val: int = key(6463, "Number of val sample indices.", lo=0)
+    test: int = key(6285, "Number of test sample indices.", lo=0)
+
+
+@dataclass(frozen=True)
+class ImageConfig:
+    width: int = key(256, "Image width in pixels.", lo=16, hi=8192)
+    height: int = key(256, "Image height in pixels.", lo=16, hi=8192)
+    jpeg_quality: int = key(95, "JPEG quality of rgb, rgb_hand and rgb_obj.", lo=1, hi=100)
+
+
+@dataclass(frozen=True)
+class CameraConfig:
+    focal_px: float = key(480.0, "Focal length in pixels for a 256-pixel-wide image (60 mm lens on a 32 mm "
+                                 "sensor); K scales with image.width / 256.", lo=1.0)
+    z_min: float = key(0.5, "Nearest camera distance of the hand centre, m.", lo=0.05)
+    z_max: float = key(0.8, "Farthest camera distance of the hand centre, m.", lo=0.05)
+    hand_centre: str = key("middle_mcp", "Hand point put on the optical axis.",
+                           choices=("middle_mcp", "wrist", "palm_centroid"))
+
+
+@dataclass(frozen=True)
+class ObjectsConfig:
+    source: str = key("procedural", "Object meshes: built-in procedural ShapeNet-like models, or a "
+                                    "ShapeNetCore.v2 folder.", choices=("procedural", "shapenet"))
+    shapenet_root: str = key("", "ShapeNetCore.v2 root (when source = shapenet).", path=True)
+    categories: tuple[str, ...] = key(CATEGORIES, "Object categories used (ObMan's nine).", choices=CATEGORIES)
+    per_class: int = key(20, "Procedural models per category; with ShapeNet, at most this many per "
+                             "category (0 = all).", lo=0)
+    split_csv: str = key("", "Optional object split file in ObMan's format (class, id, split).", path=True)
+    scale: float = key(0.2, "Scale applied to the unit-normalised model_normalized.obj vertices "
+                            "(ShapeNet normalises the bounding-box diagonal to 1).", lo=1e-4)
+    hausdorff_max_mm: float = key(2.0, "Reject an object whose watertight mesh is farther than this "
+                                       "(symmetric Hausdorff, at the scaled size) from the raw mesh.", lo=0.0)
+    max_faces: int = key(500000, "Reject raw meshes with more faces than this.", lo=1)
+    primitives: tuple[str, ...] = key((), "Extra primitive objects (HIC used a sphere and a cube).",
+                                      choices=("sphere", "cube"))
+
+
+@dataclass(frozen=True)
+class HandConfig:
+    source: str = key("anny", "Hand model: the built-in Anny hand, or MANO files.", choices=("anny", "mano"))
+    mano_dir: str = key("", "Folder holding MANO_RIGHT.pkl and MANO_LEFT.pkl (when source = mano).", path=True)
+    side: str = key("right", "Grasping hand.", choices=("right", "left"))
+
+
+@dataclass(frozen=True)
+class BodyConfig:
+    source: str = key("anny", "Body model: the built-in Anny body, SMPL+H files, or none (hands only).",
+                      choices=("anny", "smplh", "none"))
+    smplh_path: str = key("", "SMPLH_*.pkl or AMASS-style model.npz (when source = smplh).", path=True)
+    shape: str = key("mean", "Body shape: the mean shape (as ObMan) or drawn from the shape space.",
+                     choices=("mean", "random"))
+    shape_std: float = key(1.0, "Standard deviation of drawn shape coefficients (shape = random).", lo=0.0)
+
+
+@dataclass(frozen=True)
+class GraspConfig:
+    source: str = key("search", "Grasps: searched against each object, or drawn from a reference file "
+                                "of hand poses and object-relative transforms.", choices=("search", "reference"))
+    reference_path: str = key("", "Reference grasp npz (when source = reference).", path=True)
+    reference_jitter_deg: float = key(0.0, "Gaussian jitter (deg) of reference finger angles.", lo=0.0)
+    keep: int = key(2, "Best grasps kept per object (ObMan: 2).", lo=1)
+    mu: float = key(0.4, "Friction coefficient of the contact cones (GraspIt's default pair).", lo=0.0)
+    contact_mm: float = key(0.2, "A hand part touches the object when closer than this (GraspIt).", lo=0.0)
+    merge_mm: float = key(3.0, "Contacts of one part closer than this are merged.", lo=0.0)
+    max_penetration_mm: float = key(2.0, "Reject grasps that penetrate the object deeper than this.", lo=0.0)
+    max_distal_flex_deg: float = key(94.0, "Reject grasps with a distal joint flexed beyond this (ObMan).", lo=0.0)
+    palm_gamma: float = key(3.0, "Weight gamma_palm of G when the palm touches the object.", lo=0.0)
+    candidates: int = key(64, "Initial wrist poses tried per object.", lo=1)
+    anneal_steps: int = key(60, "Simulated-annealing refinement steps per kept candidate.", lo=0)
+
+
+@dataclass(frozen=True)
+class PoseConfig:
+    source: str = key("procedural", "Body poses: built-in procedural sampler, or a motion file.",
+                      choices=("procedural", "motion"))
+    motion_path: str = key("", "AMASS- or SURREAL-style npz of SMPL/SMPL+H poses (source = motion).", path=True)
+
+
+@dataclass(frozen=True)
+class LightingConfig:
+    mode: str = key("sh", "sh: ObMan's 9 grey spherical-harmonics coefficients as emission (no shadows); "
+                          "physical: environment plus area lights with soft shadows.", choices=("sh", "physical"))
+    lights_min: int = key(1, "Fewest area lights (physical mode).", lo=0)
+    lights_max: int = key(3, "Most area lights (physical mode).", lo=0)
+
+
+@dataclass(frozen=True)
+class TexturesConfig:
+    body: str = key("builtin", "Body and hand textures: built-in skin tones and clothing, or SURREAL-style "
+                               "texture folders.", choices=("builtin", "surreal"))
+    body_dir: str = key("", "SURREAL-style body texture folder (body = surreal).", path=True)
+    hand_dir: str = key("", "Hand texture folder matched to body textures (body = surreal).", path=True)
+    objects: str = key("model", "Object textures: the model's own UV textures, or the built-in pool.",
+                       choices=("model", "pool"))
+
+
+@dataclass(frozen=True)
+class BackgroundConfig:
+    source: str = key("builtin", "Backgrounds: built-in pool, a user image folder (LSUN/ImageNet style), "
+                                 "or a plain colour.", choices=("builtin", "folder", "color"))
+    folder: str = key("", "Image folder (source = folder); split by index into train/val/test.", path=True)
+    color: tuple[float, ...] = key((1.0, 1.0, 1.0), "RGB in [0, 1] (source = color).", lo=0.0, hi=1.0)
+
+
+@dataclass(frozen=True)
+class RenderConfig:
+    samples: int = key(64, "Cycles samples per pixel of the colour render.", lo=1)
+    adaptive_threshold: float = key(0.01, "Cycles adaptive-sampling noise threshold (0 = off).", lo=0.0)
+    denoise: bool = key(True, "OpenImageDenoise on the colour render.")
+    max_bounces: int = key(4, "Cycles maximum light bounces.", lo=0)
+    threads: int = key(0, "Render threads per worker (0 = all cores).", lo=0)
+    recycle_every: int = key(200, "Restart a worker's Blender after this many samples (0 = never).", lo=0)
+
+
+@dataclass(frozen=True)
+class FilterConfig:
+    min_hand_pixels: int = key(100, "Keep a sample only with more grasping-hand pixels than this.", lo=0)
+    min_obj_pixels: int = key(100, "Keep a sample only with more object pixels than this.", lo=0)
+    min_obj_visibility: float = key(0.4, "Keep a sample only if more of the object is visible than this "
+                                         "fraction of its pixels when rendered alone.", lo=0.0, hi=1.0)
+    precheck_tries: int = key(20, "Redraws of a scene that fails the pre-render frame check.", lo=1)
+
+
+@dataclass(frozen=True)
+class Recipe:
+    dataset: DatasetConfig = field(default_factory=DatasetConfig)
+    image: ImageConfig = field(default_factory=ImageConfig)
+    camera: CameraConfig = field(default_factory=CameraConfig)
+    objects: ObjectsConfig = field(default_factory=ObjectsConfig)
+    hand: HandConfig = field(default_factory=HandConfig)
+    body: BodyConfig = field(default_factory=BodyConfig)
+    grasp: GraspConfig = field(default_factory=GraspConfig)
+    pose: PoseConfig = field(default_factory=PoseConfig)
+    lighting: LightingConfig = field(default_factory=LightingConfig)
+    textures: TexturesConfig = field(default_factory=TexturesConfig)
+    background: BackgroundConfig = field(default_factory=BackgroundConfig)
+    render: RenderConfig = field(default_factory=RenderConfig)
+    filter: FilterConfig = field(default_factory=FilterConfig)
+    source: str = ""  # the file it was loaded from, for messages; not a key
+
+    def split_size(self, split: str) -> int:
+        return getattr(self.dataset, split)
+
+    def to_dict(self) -> dict[str, dict[str, Any]]:
+        """The resolved keys, section by section (tuples as lists), as TOML/JSON would hold them."""
+        return {name: {k: list(v) if isinstance(v, tuple) else v for k, v in dataclasses.asdict(getattr(self, name)).items()}
+                for name in section_names()}
+
+
+@dataclass(frozen=True)
+class KeyInfo:
+    name: str  # "section.key"
+    type: str
+    default: Any
+    doc: str
+    choices: tuple | None
+    lo: float | None
+    hi: float | None
+    path: bool
+
+    def allowed(self) -> str:
+        """What values the key accepts, in words."""
+        parts = [self.type]
+        if self.choices:
+            parts.append("one of " + ", ".join(map(str, self.choices)))
+        if self.lo is not None and self.hi is not None:
+            parts.append(f"in [{self.lo:g}, {self.hi:g}]")
+        elif self.lo is not None:
+            parts.append(f">= {self.lo:g}")
+        elif self.hi is not None:
+            parts.append(f"<= {self.hi:g}")
+        if self.path:
+            parts.append("an existing path, or empty")
+        return ", ".join(parts)
+
+
+def section_names() -> list[str]:
+    return [f.name for f in dataclasses.fields(Recipe) if f.name != "source"]
+
+
+def _section_class(name: str) -> type:
+    return {f.name: f.default_factory for f in dataclasses.fields(Recipe) if f.name != "source"}[name]
+
+
+def _type_name(tp: Any) -> str:
+    if typing.get_origin(tp) is tuple:
+        return f"list of {typing.get_args(tp)[0].__name__}"
+    return tp.__name__
+
+
+def all_keys() -> list[KeyInfo]:
+    """Every recipe key with its type, default, meaning and allowed values."""
+    out = []
+    for section in section_names():
+        cls = _section_class(section)
+        hints = typing.get_type_hints(cls)
+        for f in dataclasses.fields(cls):
+            default = f.default if f.default is not dataclasses.MISSING else f.default_factory()
+            m = f.metadata
+            out.append(KeyInfo(f"{section}.{f.name}", _type_name(hints[f.name]), default, m["doc"],
+                               m["choices"], m["lo"], m["hi"], m["path"]))
+    return out
+
+
+def _closest(name: str, options: list[str]) -> str:
+    match = difflib.get_close_matches(name, options, n=1, cutoff=0.5)
+    return f"; did you mean '{match[0]}'?" if match else f"; valid keys: {', '.join(sorted(options))}"
+
+
+def _coerce(value: Any, info: KeyInfo, tp: Any, where: str) -> Any:
+    def bad(what: str) -> RecipeError:
+        return RecipeError(f"{where}: {what}; allowed: {info.allowed()}")
+
+    if typing.get_origin(tp) is tuple:
+        if not isinstance(value, list):
+            raise bad(f"expected a list, got {type(value).__name__} {value!r}")
+        elem = typing.get_args(tp)[0]
+        items = tuple(_coerce_scalar(v, elem, bad) for v in value)
+        for v in items:
+            _check_range(v, info, bad)
+        return items
+    v = _coerce_scalar(value, tp, bad)
+    _check_range(v, info, bad)
+    return v
+
+
+def _coerce_scalar(value: Any, tp: type, bad) -> Any:
+    if tp is bool:
+        if not isinstance(value, bool):
+            raise bad(f"expected true or false, got {value!r}")
+        return value
+    if tp is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise bad(f"expected an integer, got {value!r}")
+        return value
+    if tp is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise bad(f"expected a number, got {value!r}")
+        return float(value)
+    if tp is str:
+        if not isinstance(value, str):
+            raise bad(f"expected a string, got {value!r}")
+        return value
+    raise TypeError(f"unsupported recipe type {tp}")
+
+
+def _check_range(v: Any, info: KeyInfo, bad) -> None:
+    if info.choices is not None and v not in info.choices:
+        raise bad(f"{v!r} is not allowed")
+    if info.lo is not None and v < info.lo:
+        raise bad(f"{v!r} is too small")
+    if info.hi is not None and v > info.hi:
+        raise bad(f"{v!r} is too large")
+
+
+def _read_toml(path: Path) -> dict:
+    try:
+        with open(path, "rb") as fh:
+            return tomllib.load(fh)
+    except FileNotFoundError:
+        raise RecipeError(f"{path}: recipe file not found; give an existing .toml file "
+                          f"(shipped recipes are in {RECIPES_DIR})") from None
+    except tomllib.TOMLDecodeError as e:
+        raise RecipeError(f"{path}: not valid TOML ({e}); fix the syntax") from None
+
+
+def _layers(path: Path, seen: tuple[Path, ...] = ()) -> list[tuple[Path, dict]]:
+    """The recipe and its ancestors, root first."""
+    path = path.resolve()
+    if path in seen:
+        raise RecipeError(f"{path}: 'extends' forms a cycle through {', '.join(map(str, seen))}")
+    data = _read_toml(path)
+    parent = data.pop("extends", None)
+    if parent is None:
+        return [(path, data)]
+    if not isinstance(parent, str):
+        raise RecipeError(f"{path}: key 'extends' must be a file name string, got {parent!r}")
+    parent_path = (path.parent / parent)
+    if not parent_path.exists():
+        raise RecipeError(f"{path}: key 'extends' names {parent_path}, which does not exist")
+    return _layers(parent_path, seen + (path,)) + [(path, data)]
+
+
+def resolve_recipe_path(name: str | Path) -> Path:
+    """A recipe path as given, or the name of a shipped recipe (``smoke`` or ``smoke.toml``)."""
+    p = Path(name)
+    if p.exists():
+        return p
+    for candidate in (RECIPES_DIR / p.name, RECIPES_DIR / f"{p.name}.toml"):
+        if candidate.exists():
+            return candidate
+    return p
+
+
+def load_recipe(path: str | Path, overrides: dict[str, Any] | None = None) -> Recipe:
+    """Load, merge (``extends``), type-check and validate a recipe file.
+
+    ``overrides`` maps "section.key" to a value and is applied last (as the CLI's ``--set``).
+    """
+    path = resolve_recipe_path(path)
+    infos = {k.name: k for k in all_keys()}
+    sections = section_names()
+    values: dict[str, dict[str, Any]] = {s: {} for s in sections}
+    layers = _layers(path)
+    if overrides:
+        layers.append((Path("--set"), _nest(overrides)))
+    for file, data in layers:
+        for sec, body in data.items():
+            if sec not in values:
+                raise RecipeError(f"{file}: unknown section '{sec}'{_closest(sec, sections)}")
+            if not isinstance(body, dict):
+                raise RecipeError(f"{file}: '{sec}' must be a [{sec}] table of keys, got {body!r}")
+            cls = _section_class(sec)
+            hints = typing.get_type_hints(cls)
+            for k, v in body.items():
+                full = f"{sec}.{k}"
+                if full not in infos:
+                    raise RecipeError(f"{file}: unknown key '{full}'{_closest(full, list(infos))}")
+                info = infos[full]
+                where = f"{file}: key '{full}'"
+                v = _coerce(v, info, hints[k], where)
+                if info.path and v:
+                    p = Path(v).expanduser()
+                    if not p.is_absolute():
+                        p = file.parent / p
+                    if not p.exists():
+                        raise RecipeError(f"{where}: {p} does not exist; give an existing path or leave it empty")
+                    v = str(p.resolve())
+                values[sec][k] = v
+    built = {s: _section_class(s)(**values[s]) for s in sections}
+    recipe = Recipe(**built, source=str(path.resolve()))
+    _check_consistency(recipe)
+    return recipe
+
+
+def _nest(flat: dict[str, Any]) -> dict[str, dict[str, Any]]:
+    out: dict[str, dict[str, Any]] = {}
+    for name, v in flat.items():
+        sec, _, k = name.partition(".")
+        if not k:
+            raise RecipeError(f"--set {name}: give section.key=value, e.g. dataset.seed=3")
+        out.setdefault(sec, {})[k] = v
+    return out
+
+
+def _check_consistency(r: Recipe) -> None:
+    """Rules that involve more than one key."""
+    f = r.source
+    if r.camera.z_min > r.camera.z_max:
+        raise RecipeError(f"{f}: key 'camera.z_min' ({r.camera.z_min}) is larger than 'camera.z_max' "
+                          f"({r.camera.z_max}); make z_min <= z_max")
+    if r.lighting.lights_min > r.lighting.lights_max:
+        raise RecipeError(f"{f}: key 'lighting.lights_min' is larger than 'lighting.lights_max'")
+    if len(r.background.color) != 3:
+        raise RecipeError(f"{f}: key 'background.color' needs 3 values (R, G, B), got {len(r.background.color)}")
+    required = [("objects.source", "shapenet", "objects.shapenet_root"), ("hand.source", "mano", "hand.mano_dir"),
+                ("body.source", "smplh", "body.smplh_path"), ("grasp.source", "reference", "grasp.reference_path"),
+                ("pose.source", "motion", "pose.motion_path"), ("background.source", "folder", "background.folder"),
+                ("textures.body", "surreal", "textures.body_dir")]
+    for sel, value, needed in required:
+        s, k = sel.split(".")
+        ns, nk = needed.split(".")
+        if getattr(getattr(r, s), k) == value and not getattr(getattr(r, ns), nk):
+            raise RecipeError(f"{f}: key '{sel}' = \"{value}\" needs '{needed}'; set it to an existing path")
+    if not r.objects.categories and not r.objects.primitives:
+        raise RecipeError(f"{f}: keys 'objects.categories' and 'objects.primitives' are both empty; "
+                          "name at least one object kind")
+
+
+def to_toml(recipe: Recipe) -> str:
+    """The resolved recipe as TOML text (what ``obman-gen recipe show`` prints)."""
+    lines = [f"# resolved from {recipe.source}"]
+    for sec, body in recipe.to_dict().items():
+        lines.append(f"\n[{sec}]")
+        for k, v in body.items():
+            lines.append(f"{k} = {_toml_value(v)}")
+    return "\n".join(lines) + "\n"
+
+
+def _toml_value(v: Any) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, str):
+        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(v, list):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    return repr(v)
+
+
+def keys_markdown() -> str:
+    """The recipe reference table of the README, generated from the dataclasses."""
+    rows = ["| key | type and allowed values | default | meaning |", "|---|---|---|---|"]
+    for k in all_keys():
+        default = _toml_value(list(k.default) if isinstance(k.default, tuple) else k.default)
+        rows.append(f"| `{k.name}` | {k.allowed()} | `{default}` | {k.doc} |")
+    return "\n".join(rows)
+
