@@ -1,0 +1,1 @@
+"""Running a recipe: stage products, shards, resumable publishing, Dask execution, progress."""

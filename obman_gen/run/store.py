@@ -1,0 +1,100 @@
+"""The dataset folder as the record of progress: what is published, rejected, and the manifest.
+
+A sample is published once ``<split>/meta/{:08d}.pkl`` exists (the writer renames it into place
+last). A sample that fails a keep rule leaves ``<split>/rejected/{:08d}.json`` with its reason, so
+a rerun neither renders it again nor retries it. Both are written by rename, so a killed process
+never leaves a half-written record, and two processes on one shard write identical bytes.
+"""
+
+from __future__ import annotations
+
+import errno
+import json
+import os
+import tempfile
+from pathlib import Path
+from typing import Any
+
+from obman_gen.errors import ObmanError
+
+
+def atomic_write_bytes(path: Path, data: bytes) -> None:
+    """Write ``data`` to ``path`` through a temporary file in the same folder and a rename."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException as e:
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+        if isinstance(e, OSError) and e.errno in (errno.ENOSPC, errno.EDQUOT):
+            raise ObmanError(f"{path}: disk full while writing; free space and rerun (nothing was published)") from None
+        if isinstance(e, PermissionError):
+            raise ObmanError(f"{path}: not writable; choose another --out or fix permissions") from None
+        raise
+
+
+def atomic_write_json(path: Path, obj: Any) -> None:
+    atomic_write_bytes(path, (json.dumps(obj, indent=1, sort_keys=True) + "\n").encode())
+
+
+def meta_path(out: Path, split: str, index: int) -> Path:
+    return out / split / "meta" / f"{index:08d}.pkl"
+
+
+def rejected_path(out: Path, split: str, index: int) -> Path:
+    return out / split / "rejected" / f"{index:08d}.json"
+
+
+def is_done(out: Path, split: str, index: int) -> bool:
+    return meta_path(out, split, index).exists() or rejected_path(out, split, index).exists()
+
+
+def record_rejection(out: Path, split: str, index: int, reason: str, seed: int) -> None:
+    atomic_write_json(rejected_path(out, split, index), {"index": index, "reason": reason, "seed": seed})
+
+
+def count_split(out: Path, split: str) -> dict[str, Any]:
+    """Published and rejected samples of a split, by listing the folders (the truth on disk)."""
+    meta = out / split / "meta"
+    rej = out / split / "rejected"
+    written = sum(1 for p in meta.glob("*.pkl")) if meta.exists() else 0
+    reasons: dict[str, int] = {}
+    if rej.exists():
+        for p in rej.glob("*.json"):
+            try:
+                reason = json.loads(p.read_text())["reason"]
+            except (OSError, ValueError, KeyError):
+                continue
+            reasons[reason.split(":")[0]] = reasons.get(reason.split(":")[0], 0) + 1
+    return {"written": written, "rejected": sum(reasons.values()), "rejected_by_reason": reasons}
+
+
+def check_writable(out: Path) -> None:
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        probe = out / f".probe.{os.getpid()}"
+        probe.write_bytes(b"")
+        probe.unlink()
+    except OSError as e:
+        raise ObmanError(f"{out}: cannot write the dataset here ({e.strerror}); choose another --out") from None
+
+
+def check_same_recipe(out: Path, fingerprint: str) -> None:
+    """Refuse to mix two recipes in one dataset folder."""
+    manifest = out / "dataset.json"
+    if not manifest.exists():
+        return
+    try:
+        old = json.loads(manifest.read_text()).get("recipe_fingerprint")
+    except (OSError, ValueError):
+        raise ObmanError(f"{manifest}: unreadable manifest; delete it (it is rebuilt) and rerun") from None
+    if old and old != fingerprint:
+        raise ObmanError(f"{out}: holds a dataset of another recipe (fingerprint {old[:12]} != {fingerprint[:12]}); "
+                         "use a new --out or the recipe it was made with")

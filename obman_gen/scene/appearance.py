@@ -1,0 +1,145 @@
+"""Skin tones, clothing, object textures and backgrounds: drawn per sample, disjoint across splits.
+
+Built-in backgrounds are of two kinds: photos that scikit-image ships (open images, assigned to
+splits by name below) with a random crop and flip, and procedural images (smooth colour noise
+and stripes) generated from a seed drawn by the sample, so they are disjoint across splits by
+construction. A user folder (LSUN, ImageNet...) is split by position in its sorted file list:
+of every 20 files, 16 go to train, 2 to val, 2 to test.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from PIL import Image
+
+from obman_gen.errors import ObmanError
+
+IMAGE_SUFFIXES = {".jpg", ".jpeg", ".png", ".bmp", ".webp"}
+# scikit-image's sample photos, by split (colour ones only, so that no split is greyscale-only).
+BUILTIN_PHOTOS = {
+    "train": ("astronaut.png", "motorcycle_left.png", "motorcycle_right.png", "hubble_deep_field.jpg",
+              "retina.jpg", "color.png"),
+    "val": ("chelsea.png",),
+    "test": ("coffee.png", "rocket.jpg"),
+}
+# sRGB anchors from very light to very dark skin; a tone is drawn between neighbours.
+SKIN_ANCHORS = np.array([[255, 224, 196], [241, 194, 167], [224, 172, 105], [198, 134, 66],
+                         [141, 85, 36], [92, 56, 38]], float) / 255.0
+
+
+def skimage_data_dir() -> Path:
+    import skimage
+
+    return Path(skimage.__file__).parent / "data"
+
+
+def folder_split(files: list[Path], split: str) -> list[Path]:
+    """A user image folder split by position: of every 20 sorted files 16 train, 2 val, 2 test."""
+    slots = {"train": range(0, 16), "val": range(16, 18), "test": range(18, 20)}[split]
+    return [f for i, f in enumerate(sorted(files)) if i % 20 in slots]
+
+
+def list_images(folder: str | Path) -> list[Path]:
+    root = Path(folder)
+    files = [p for p in root.rglob("*") if p.suffix.lower() in IMAGE_SUFFIXES]
+    if not files:
+        raise ObmanError(f"{root}: no images ({', '.join(sorted(IMAGE_SUFFIXES))}) found; "
+                         "point background.folder at a folder of images")
+    return files
+
+
+def sample_skin_tone(rng: np.random.Generator) -> np.ndarray:
+    t = rng.random() * (len(SKIN_ANCHORS) - 1)
+    i = min(int(t), len(SKIN_ANCHORS) - 2)
+    srgb = SKIN_ANCHORS[i] + (t - i) * (SKIN_ANCHORS[i + 1] - SKIN_ANCHORS[i])
+    return srgb_to_linear(srgb)
+
+
+def sample_clothing(rng: np.random.Generator, n: int = 2) -> np.ndarray:
+    """Garment colours (linear RGB): muted hues of random value."""
+    hsv = np.stack([rng.random(n), rng.uniform(0.1, 0.7, n), rng.uniform(0.1, 0.9, n)], axis=1)
+    return srgb_to_linear(hsv_to_rgb(hsv))
+
+
+def sample_background(rng: np.random.Generator, split: str, source: str, folder: str,
+                      color: tuple[float, ...]) -> dict:
+    """A background description; :func:`background_image` turns it into pixels."""
+    if source == "color":
+        return {"kind": "color", "rgb": [float(c) for c in color]}
+    if source == "folder":
+        files = folder_split(list_images(folder), split)
+        if not files:
+            raise ObmanError(f"{folder}: too few images to give split '{split}' any (need 20 or more)")
+        return _photo(rng, str(files[int(rng.integers(len(files)))]))
+    if rng.random() < 0.5:
+        names = BUILTIN_PHOTOS[split]
+        return _photo(rng, str(skimage_data_dir() / names[int(rng.integers(len(names)))]))
+    return {"kind": "procedural", "seed": int(rng.integers(1 << 62))}
+
+
+def _photo(rng: np.random.Generator, path: str) -> dict:
+    """A photo with a random square-ish crop (fractions of its size) and a random mirror."""
+    frac = float(rng.uniform(0.4, 1.0))
+    return {"kind": "image", "path": path, "crop_frac": frac,
+            "crop_pos": [float(rng.random()), float(rng.random())], "flip": bool(rng.random() < 0.5)}
+
+
+def background_image(bg: dict, width: int, height: int) -> np.ndarray:
+    """The (height, width, 3) uint8 sRGB pixels of a background description."""
+    if bg["kind"] == "color":
+        rgb = np.clip(np.asarray(bg["rgb"], float), 0.0, 1.0)
+        return np.broadcast_to((rgb * 255 + 0.5).astype(np.uint8), (height, width, 3)).copy()
+    if bg["kind"] == "image":
+        try:
+            img = Image.open(bg["path"]).convert("RGB")
+        except (OSError, ValueError) as e:
+            raise ObmanError(f"{bg['path']}: cannot read background image ({e}); remove or replace it") from None
+        w, h = img.size
+        side = max(1, int(min(w, h) * bg["crop_frac"]))
+        cw, ch = (side, max(1, int(side * height / width))) if width >= height else (max(1, int(side * width / height)), side)
+        cw, ch = min(cw, w), min(ch, h)
+        x0 = int((w - cw) * bg["crop_pos"][0])
+        y0 = int((h - ch) * bg["crop_pos"][1])
+        img = img.crop((x0, y0, x0 + cw, y0 + ch)).resize((width, height), Image.BILINEAR)
+        arr = np.asarray(img)
+        return arr[:, ::-1].copy() if bg["flip"] else arr.copy()
+    if bg["kind"] == "procedural":
+        return procedural_background(bg["seed"], width, height)
+    raise ValueError(f"unknown background kind {bg['kind']!r}")
+
+
+def procedural_background(seed: int, width: int, height: int) -> np.ndarray:
+    """Smooth multi-octave colour noise with optional stripes, all from ``seed``."""
+    rng = np.random.Generator(np.random.PCG64(seed))
+    out = np.zeros((height, width, 3))
+    base = hsv_to_rgb(np.array([[rng.random(), rng.uniform(0.1, 0.6), rng.uniform(0.3, 0.9)]]))[0]
+    amp = 0.35
+    for cells in (2, 5, 13, 31):
+        noise = rng.random((cells, cells, 3))
+        img = Image.fromarray((noise * 255).astype(np.uint8)).resize((width, height), Image.BICUBIC)
+        out += amp * (np.asarray(img, float) / 255.0 - 0.5)
+        amp *= 0.55
+    if rng.random() < 0.4:
+        yy, xx = np.mgrid[0:height, 0:width] / max(width, height)
+        angle = rng.uniform(0, np.pi)
+        freq = rng.uniform(4, 20)
+        stripes = np.sin(2 * np.pi * freq * (np.cos(angle) * xx + np.sin(angle) * yy))
+        out += 0.15 * stripes[..., None] * (rng.random(3) - 0.5)
+    return (np.clip(base + out, 0.0, 1.0) * 255 + 0.5).astype(np.uint8)
+
+
+def srgb_to_linear(c: np.ndarray) -> np.ndarray:
+    c = np.asarray(c, float)
+    return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+
+
+def hsv_to_rgb(hsv: np.ndarray) -> np.ndarray:
+    h, s, v = hsv[..., 0] * 6.0, hsv[..., 1], hsv[..., 2]
+    i = np.floor(h).astype(int) % 6
+    f = h - np.floor(h)
+    p, q, t = v * (1 - s), v * (1 - s * f), v * (1 - s * (1 - f))
+    table = np.stack([np.stack([v, t, p], -1), np.stack([q, v, p], -1), np.stack([p, v, t], -1),
+                      np.stack([p, q, v], -1), np.stack([t, p, v], -1), np.stack([v, p, q], -1)], 0)
+    return np.take_along_axis(table, i[None, ..., None].repeat(3, -1), 0)[0]

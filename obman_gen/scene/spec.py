@@ -1,0 +1,139 @@
+"""A sample as plain data: what the renderer needs, nothing Blender-specific.
+
+Everything is JSON-friendly (lists of floats, strings, ints), so a SceneSpec prints, stores, and
+compares byte for byte; :func:`spec_to_json` is canonical (sorted keys, fixed float formatting).
+Geometry is not stored: vertices follow from the model parameters here, which keeps specs small
+and makes the labels a function of the spec.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from dataclasses import dataclass, field
+from typing import Any
+
+
+@dataclass(frozen=True)
+class ObjectSpec:
+    id: str
+    class_id: str
+    raw_path: str
+    watertight_path: str
+    scale: float
+    texture: str  # "model" (the file's own UV textures) or a texture-pool key
+    object_to_camera: list[list[float]]  # 4x4: raw file vertices -> camera frame (includes scale)
+
+
+@dataclass(frozen=True)
+class GraspSpec:
+    object_id: str
+    rank: int
+    side: str
+    mano_pose: list[float]  # 48 values in the watertight object's frame
+    mano_trans: list[float]
+    epsilon: float
+    volume: float
+    G: float
+
+
+@dataclass(frozen=True)
+class HandSpec:
+    side: str
+    model: str
+    pose: list[float]  # 48: global rotation (camera frame) + 45 finger values
+    trans: list[float]  # wrist translation offset of the model's forward (camera frame)
+    shape: list[float]
+
+
+@dataclass(frozen=True)
+class BodySpec:
+    model: str  # "anny", "smplh" or "none"
+    pose: list[float]
+    shape: list[float]
+    to_camera: list[list[float]]  # 4x4: body model world -> camera
+    pose_source: str  # "procedural:<style>" or "motion:<sequence>:<frame>"
+
+
+@dataclass(frozen=True)
+class CameraSpec:
+    width: int
+    height: int
+    fx: float
+    fy: float
+    cx: float
+    cy: float
+    z: float  # sampled distance of the hand centre, m
+
+
+@dataclass(frozen=True)
+class LightSpec:
+    kind: str  # "AREA" (vector = position, facing target) or "SUN" (vector = direction to the sun)
+    vector: list[float]
+    target: list[float]
+    size: float
+    energy: float  # W for AREA, W/m^2 for SUN
+    colour: list[float]
+
+
+@dataclass(frozen=True)
+class LightingSpec:
+    mode: str  # "sh" or "physical"
+    sh_coeffs: list[float]  # 9 grey SH coefficients (also drive the environment in physical mode)
+    lights: list[LightSpec] = field(default_factory=list)
+
+
+@dataclass(frozen=True)
+class AppearanceSpec:
+    skin_tone: list[float]  # linear RGB of body and hand skin
+    clothing: list[list[float]]  # colours of the garments
+    body_texture: str  # a texture file, or "builtin:<tone index>"
+    hand_texture: str
+    background: dict[str, Any]  # {"kind": "image"|"procedural"|"color", ...}
+
+
+@dataclass(frozen=True)
+class SceneSpec:
+    split: str
+    index: int
+    seed: int
+    attempt: int  # how many draws the pre-render frame check refused before this one
+    object: ObjectSpec | None
+    grasp: GraspSpec | None
+    hand: HandSpec
+    body: BodySpec
+    camera: CameraSpec
+    lighting: LightingSpec
+    appearance: AppearanceSpec
+
+
+def _round(v: Any) -> Any:
+    """Floats to 9 significant digits: stable text, far below any label tolerance."""
+    if isinstance(v, float):
+        return float(f"{v:.9g}")
+    if isinstance(v, dict):
+        return {k: _round(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [_round(x) for x in v]
+    return v
+
+
+def spec_to_dict(spec: SceneSpec) -> dict[str, Any]:
+    return _round(dataclasses.asdict(spec))
+
+
+def spec_to_json(spec: SceneSpec) -> str:
+    return json.dumps(spec_to_dict(spec), sort_keys=True, indent=1)
+
+
+def spec_from_dict(d: dict[str, Any]) -> SceneSpec:
+    d = dict(d)
+    lighting = dict(d["lighting"])
+    lighting["lights"] = [LightSpec(**x) for x in lighting.get("lights", [])]
+    return SceneSpec(
+        split=d["split"], index=d["index"], seed=d["seed"], attempt=d["attempt"],
+        object=ObjectSpec(**d["object"]) if d["object"] else None,
+        grasp=GraspSpec(**d["grasp"]) if d["grasp"] else None,
+        hand=HandSpec(**d["hand"]), body=BodySpec(**d["body"]), camera=CameraSpec(**d["camera"]),
+        lighting=LightingSpec(**lighting), appearance=AppearanceSpec(**d["appearance"]),
+    )

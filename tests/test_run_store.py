@@ -1,0 +1,56 @@
+"""Shards and the on-disk record of progress."""
+
+import json
+
+import pytest
+
+from obman_gen.errors import ObmanError
+from obman_gen.run.shards import chunks, parse_shard, shard_indices
+from obman_gen.run.store import (atomic_write_json, check_same_recipe, check_writable, count_split, is_done,
+                                 meta_path, record_rejection)
+
+
+def test_shards_partition_the_indices():
+    n = 7
+    owned = [shard_indices(50, i, n) for i in range(n)]
+    flat = sorted(j for s in owned for j in s)
+    assert flat == list(range(50))
+    assert parse_shard("3/100") == (3, 100) and parse_shard(None) == (0, 1)
+    for bad in ("3", "a/b", "5/5", "-1/3", "1/0"):
+        with pytest.raises(ObmanError, match="--shard"):
+            parse_shard(bad)
+    assert chunks(list(range(5)), 2) == [[0, 1], [2, 3], [4]]
+
+
+def test_records_and_counts(tmp_path):
+    assert not is_done(tmp_path, "train", 3)
+    record_rejection(tmp_path, "train", 3, "obj_visibility: 0.21 < 0.4", 11)
+    meta_path(tmp_path, "train", 4).parent.mkdir(parents=True)
+    meta_path(tmp_path, "train", 4).write_bytes(b"x")
+    assert is_done(tmp_path, "train", 3) and is_done(tmp_path, "train", 4)
+    c = count_split(tmp_path, "train")
+    assert c == {"written": 1, "rejected": 1, "rejected_by_reason": {"obj_visibility": 1}}
+    assert not [p for p in (tmp_path / "train" / "rejected").iterdir() if p.name.startswith(".")]
+
+
+def test_manifest_refuses_another_recipe(tmp_path):
+    atomic_write_json(tmp_path / "dataset.json", {"recipe_fingerprint": "abc"})
+    check_same_recipe(tmp_path, "abc")
+    with pytest.raises(ObmanError, match="another recipe"):
+        check_same_recipe(tmp_path, "def")
+    (tmp_path / "dataset.json").write_text("{trunc")
+    with pytest.raises(ObmanError, match="unreadable manifest"):
+        check_same_recipe(tmp_path, "abc")
+
+
+def test_unwritable_output(tmp_path):
+    (tmp_path / "file").write_text("not a folder")
+    with pytest.raises(ObmanError, match="cannot write the dataset here"):
+        check_writable(tmp_path / "file" / "out")
+
+
+def test_atomic_json_replaces_whole(tmp_path):
+    p = tmp_path / "a.json"
+    atomic_write_json(p, {"a": 1})
+    atomic_write_json(p, {"a": 2})
+    assert json.loads(p.read_text()) == {"a": 2}
