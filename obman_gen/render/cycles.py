@@ -1,0 +1,451 @@
+"""The Cycles renderer: one persistent Blender session per process, three passes per sample.
+
+Importing this module imports bpy: do it only in a worker process (see obman_gen.render.worker).
+
+Layout of the Blender file, built once:
+- scene "colour": the recipe's samples, adaptive sampling and OpenImageDenoise, transparent film;
+  three view layers 'full', 'hand', 'obj' that exclude the collection "Object" or "Human".
+- scene "label": the same objects, camera and view layers, but 1 sample through a 0.01 px box
+  filter (the ray through the pixel centre), every material overridden by one that writes the face
+  attribute "label" into an AOV, and the Depth pass. Labels and depth are therefore exact, hard
+  values at the pixel centre.
+Both render into one multilayer EXR each (in a RAM-backed temp dir), read back with OpenEXR; the
+background is composited in numpy.
+"""
+from __future__ import annotations
+
+import hashlib
+import os
+import shutil
+import tempfile
+import time
+from collections import OrderedDict
+from pathlib import Path
+
+import bpy
+import numpy as np
+import OpenEXR
+
+from obman_gen.render.colour import background_pixels, composite
+from obman_gen.render.lighting import MONOMIALS, sh_monomial_weights
+from obman_gen.render.scene import (PASSES, PassImages, PhysicalLighting, RenderResult, RenderScene,
+                                    RenderSettings, is_colour)
+
+SENSOR_WIDTH_MM = 32.0
+LABEL_ATTRIBUTE = "label"
+HUMAN, OBJECT = "Human", "Object"
+EXCLUDED = {"full": (), "hand": (OBJECT,), "obj": (HUMAN,)}
+MAX_CACHED_IMAGES = 16
+BACKGROUND_DEPTH = 1e9  # Cycles writes 1e10 where the camera ray escapes
+
+
+def _new_tmp_dir() -> str:
+    shm = "/dev/shm"
+    return tempfile.mkdtemp(prefix="obman_render_", dir=shm if os.access(shm, os.W_OK) else None)
+
+
+def _read_exr(path: str) -> dict:
+    """All channels of all parts of a (multi-part) EXR: {'layer.pass.channel': (H, W) float32}."""
+    channels = {}
+    with OpenEXR.File(path, separate_channels=True) as exr:
+        for part in exr.parts:
+            prefix = f"{part.name()}." if len(exr.parts) > 1 and part.name() else ""
+            for name, channel in part.channels.items():
+                full = name if name.startswith(prefix) else prefix + name
+                channels[full] = np.asarray(channel.pixels, dtype=np.float32)
+    return channels
+
+
+class Renderer:
+    """Renders RenderScenes with Cycles on the CPU, keeping one Blender scene alive across samples."""
+
+    def __init__(self, settings: RenderSettings):
+        self.settings = settings
+        self._tmp = _new_tmp_dir()
+        self._objects: dict[str, bpy.types.Object] = {}
+        self._faces: dict[str, np.ndarray] = {}
+        self._images: OrderedDict[str, bpy.types.Image] = OrderedDict()
+        self._lights: list[bpy.types.Object] = []
+        bpy.ops.wm.read_factory_settings(use_empty=True)
+        self._colour = bpy.data.scenes[0]
+        self._colour.name = "colour"
+        self._label = bpy.data.scenes.new("label")
+        self._collections = {name: bpy.data.collections.new(name) for name in (HUMAN, OBJECT)}
+        self._lights_collection = bpy.data.collections.new("Lights")
+        self._camera = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
+        for scene in (self._colour, self._label):
+            for coll in self._collections.values():
+                scene.collection.children.link(coll)
+            scene.collection.objects.link(self._camera)
+            scene.camera = self._camera
+        self._colour.collection.children.link(self._lights_collection)
+        self._sh_group = self._build_sh_group()
+        self._label_material = self._build_label_material()
+        self._setup_colour_scene()
+        self._setup_label_scene()
+
+    # ----------------------------------------------------------------- setup
+    def _common_scene_settings(self, scene, samples: int):
+        s = self.settings
+        scene.render.engine = "CYCLES"
+        scene.cycles.device = "CPU"
+        scene.render.threads_mode = "FIXED"
+        scene.render.threads = s.threads
+        scene.render.use_persistent_data = True
+        scene.render.film_transparent = True
+        scene.render.resolution_percentage = 100
+        scene.render.use_compositing = False
+        scene.render.use_sequencer = False
+        scene.cycles.samples = samples
+        scene.cycles.use_animated_seed = False
+        scene.view_settings.view_transform = "Standard"
+        scene.view_settings.look = "None"
+        img = scene.render.image_settings
+        img.media_type = "MULTI_LAYER_IMAGE"
+        img.file_format = "OPEN_EXR_MULTILAYER"
+        img.color_depth = "32"
+        img.exr_codec = "NONE"
+        scene.render.filepath = os.path.join(self._tmp, scene.name + ".exr")
+        view_layers = scene.view_layers
+        view_layers[0].name = PASSES[0]
+        for name in PASSES[1:]:
+            view_layers.new(name)
+        for name in PASSES:
+            layer = view_layers[name]
+            for child in layer.layer_collection.children:
+                child.exclude = child.name in EXCLUDED[name]
+
+    def _setup_colour_scene(self):
+        s, scene = self.settings, self._colour
+        self._common_scene_settings(scene, s.samples)
+        scene.cycles.use_adaptive_sampling = s.adaptive_threshold > 0
+        if s.adaptive_threshold > 0:
+            scene.cycles.adaptive_threshold = s.adaptive_threshold
+        scene.cycles.use_denoising = s.denoise
+        if s.denoise:
+            scene.cycles.denoiser = "OPENIMAGEDENOISE"
+        scene.cycles.max_bounces = s.max_bounces
+        for name in ("diffuse", "glossy", "transmission", "volume"):
+            setattr(scene.cycles, f"{name}_bounces", min(s.max_bounces, getattr(scene.cycles, f"{name}_bounces")))
+        scene.cycles.transparent_max_bounces = s.max_bounces
+        world = bpy.data.worlds.new("World")
+        world.use_nodes = True
+        self._world_background = world.node_tree.nodes["Background"]
+        self._world_background.inputs["Color"].default_value = (1, 1, 1, 1)
+        scene.world = world
+        for layer in scene.view_layers:
+            layer.cycles.use_denoising = s.denoise
+
+    def _setup_label_scene(self):
+        scene = self._label
+        self._common_scene_settings(scene, 1)
+        scene.cycles.use_adaptive_sampling = False
+        scene.cycles.use_denoising = False
+        scene.cycles.pixel_filter_type = "BOX"
+        scene.cycles.filter_width = 0.01
+        scene.cycles.max_bounces = 0
+        scene.cycles.transparent_max_bounces = 0
+        scene.cycles.seed = 0
+        world = bpy.data.worlds.new("LabelWorld")
+        world.use_nodes = True
+        world.node_tree.nodes["Background"].inputs["Strength"].default_value = 0.0
+        scene.world = world
+        for layer in scene.view_layers:
+            layer.use_pass_z = True
+            layer.material_override = self._label_material
+            aov = layer.aovs.add()
+            aov.name, aov.type = LABEL_ATTRIBUTE, "VALUE"
+            layer.cycles.use_denoising = False
+
+    def _build_sh_group(self):
+        """Node group: Normal -> SH irradiance, weights held in three Combine XYZ nodes."""
+        group = bpy.data.node_groups.new("SHIrradiance", "ShaderNodeTree")
+        group.interface.new_socket(name="Irradiance", in_out="OUTPUT", socket_type="NodeSocketFloat")
+        nodes, links = group.nodes, group.links
+        out = nodes.new("NodeGroupOutput")
+        geometry = nodes.new("ShaderNodeNewGeometry")
+        xyz = nodes.new("ShaderNodeSeparateXYZ")
+        links.new(geometry.outputs["Normal"], xyz.inputs[0])
+
+        def math(op, a, b):
+            node = nodes.new("ShaderNodeMath")
+            node.operation = op
+            for socket, value in zip(node.inputs, (a, b)):
+                if isinstance(value, float):
+                    socket.default_value = value
+                else:
+                    links.new(value, socket)
+            return node.outputs[0]
+
+        x, y, z = xyz.outputs
+        monomials = {"x": x, "y": y, "z": z, "zz": math("MULTIPLY", z, z),
+                     "xx-yy": math("SUBTRACT", math("MULTIPLY", x, x), math("MULTIPLY", y, y)),
+                     "xy": math("MULTIPLY", x, y), "xz": math("MULTIPLY", x, z), "yz": math("MULTIPLY", y, z)}
+        self._sh_weights = []
+        total = None
+        for start in range(0, 9, 3):
+            names = MONOMIALS[start:start + 3]
+            basis = nodes.new("ShaderNodeCombineXYZ")
+            weights = nodes.new("ShaderNodeCombineXYZ")
+            for i, name in enumerate(names):
+                if name == "1":
+                    basis.inputs[i].default_value = 1.0
+                else:
+                    links.new(monomials[name], basis.inputs[i])
+            self._sh_weights.append(weights)
+            dot = nodes.new("ShaderNodeVectorMath")
+            dot.operation = "DOT_PRODUCT"
+            links.new(basis.outputs[0], dot.inputs[0])
+            links.new(weights.outputs[0], dot.inputs[1])
+            total = dot.outputs["Value"] if total is None else math("ADD", total, dot.outputs["Value"])
+        links.new(math("MAXIMUM", total, 0.0), out.inputs[0])
+        return group
+
+    def _build_label_material(self):
+        mat = bpy.data.materials.new("Label")
+        mat.use_nodes = True
+        nodes, links = mat.node_tree.nodes, mat.node_tree.links
+        nodes.clear()
+        attr = nodes.new("ShaderNodeAttribute")
+        attr.attribute_type, attr.attribute_name = "GEOMETRY", LABEL_ATTRIBUTE
+        aov = nodes.new("ShaderNodeOutputAOV")
+        aov.aov_name = LABEL_ATTRIBUTE
+        links.new(attr.outputs["Fac"], aov.inputs["Value"])
+        # An emission of the label keeps the AOV exact (a material without a surface doubled it).
+        emission = nodes.new("ShaderNodeEmission")
+        links.new(attr.outputs["Color"], emission.inputs["Color"])
+        output = nodes.new("ShaderNodeOutputMaterial")
+        links.new(emission.outputs[0], output.inputs["Surface"])
+        return mat
+
+    def _new_material(self, name: str):
+        """Texture -> (SH emission | Principled BSDF). Returns the material."""
+        mat = bpy.data.materials.new(name)
+        mat.use_nodes = True
+        nodes, links = mat.node_tree.nodes, mat.node_tree.links
+        nodes.clear()
+        uv = nodes.new("ShaderNodeUVMap")
+        uv.uv_map = "UV"
+        tex = nodes.new("ShaderNodeTexImage")
+        tex.name = "Texture"
+        tex.interpolation = "Linear"
+        tex.extension = "REPEAT"
+        links.new(uv.outputs["UV"], tex.inputs["Vector"])
+        rgb = nodes.new("ShaderNodeRGB")
+        rgb.name = "Colour"
+        sh = nodes.new("ShaderNodeGroup")
+        sh.node_tree = self._sh_group
+        shade = nodes.new("ShaderNodeVectorMath")
+        shade.name = "Shade"
+        shade.operation = "SCALE"
+        links.new(sh.outputs[0], shade.inputs["Scale"])
+        emission = nodes.new("ShaderNodeEmission")
+        emission.name = "Emission"
+        links.new(shade.outputs[0], emission.inputs["Color"])
+        bsdf = nodes.new("ShaderNodeBsdfPrincipled")
+        bsdf.name = "BSDF"
+        bsdf.inputs["Roughness"].default_value = 0.6
+        output = nodes.new("ShaderNodeOutputMaterial")
+        output.name = "Output"
+        return mat
+
+    # ----------------------------------------------------------------- per-sample updates
+    def _image(self, texture) -> bpy.types.Image:
+        """A Blender image for a path or uint8 array, loaded once and kept in a small LRU cache."""
+        if isinstance(texture, (str, Path)):
+            key = "file:" + str(Path(texture).resolve())
+        else:
+            arr = np.ascontiguousarray(texture, dtype=np.uint8)
+            key = "array:" + hashlib.blake2b(arr.tobytes(), digest_size=16).hexdigest() + str(arr.shape)
+        if key in self._images:
+            self._images.move_to_end(key)
+            return self._images[key]
+        if isinstance(texture, (str, Path)):
+            image = bpy.data.images.load(str(texture))
+        else:
+            h, w = arr.shape[:2]
+            image = bpy.data.images.new(key[:60], w, h, alpha=False)
+            rgba = np.ones((h, w, 4), dtype=np.float32)
+            rgba[..., :3] = arr[::-1] / 255.0
+            image.pixels.foreach_set(rgba.ravel())
+            image.pack()
+        image.colorspace_settings.name = "sRGB"
+        self._images[key] = image
+        while len(self._images) > MAX_CACHED_IMAGES:
+            bpy.data.images.remove(self._images.popitem(last=False)[1])
+        return image
+
+    def _set_material_inputs(self, mat, texture, physical: bool):
+        nodes, links = mat.node_tree.nodes, mat.node_tree.links
+        source = nodes["Colour"] if is_colour(texture) else nodes["Texture"]
+        if is_colour(texture):
+            nodes["Colour"].outputs[0].default_value = (*np.asarray(texture, dtype=float), 1.0)
+        else:
+            image = self._image(texture)
+            if nodes["Texture"].image != image:
+                nodes["Texture"].image = image
+        wanted = [(source.outputs["Color"], nodes["Shade"].inputs["Vector"]),
+                  (source.outputs["Color"], nodes["BSDF"].inputs["Base Color"]),
+                  ((nodes["BSDF"] if physical else nodes["Emission"]).outputs[0], nodes["Output"].inputs["Surface"])]
+        for from_socket, to_socket in wanted:
+            if not (to_socket.is_linked and to_socket.links[0].from_socket == from_socket):
+                links.new(from_socket, to_socket)
+
+    def _update_mesh(self, mesh_spec) -> bpy.types.Object:
+        name = mesh_spec.name
+        faces = np.asarray(mesh_spec.faces, dtype=np.int32)
+        obj = self._objects.get(name)
+        same_topology = (obj is not None and len(obj.data.vertices) == len(mesh_spec.verts)
+                         and np.array_equal(self._faces[name], faces))
+        if obj is None:
+            obj = bpy.data.objects.new(name, bpy.data.meshes.new(name))
+            obj.data.materials.append(self._new_material(name))
+            self._objects[name] = obj
+        mesh = obj.data
+        verts = np.ascontiguousarray(mesh_spec.verts, dtype=np.float32).ravel()
+        if same_topology:
+            mesh.vertices.foreach_set("co", verts)
+        else:
+            mesh.clear_geometry()
+            mesh.vertices.add(len(mesh_spec.verts))
+            mesh.loops.add(faces.size)
+            mesh.polygons.add(len(faces))
+            mesh.vertices.foreach_set("co", verts)
+            mesh.loops.foreach_set("vertex_index", faces.ravel())
+            mesh.polygons.foreach_set("loop_start", np.arange(0, faces.size, 3, dtype=np.int32))
+            mesh.uv_layers.new(name="UV")
+            mesh.attributes.new(LABEL_ATTRIBUTE, "FLOAT", "FACE")
+            self._faces[name] = faces.copy()
+        uv = mesh_spec.uv if mesh_spec.uv is not None else np.zeros((len(faces), 3, 2))
+        mesh.uv_layers["UV"].data.foreach_set("uv", np.ascontiguousarray(uv, dtype=np.float32).ravel())
+        mesh.attributes[LABEL_ATTRIBUTE].data.foreach_set(
+            "value", np.asarray(mesh_spec.face_labels, dtype=np.float32))
+        mesh.polygons.foreach_set("use_smooth", np.full(len(faces), mesh_spec.smooth))
+        mesh.update()
+        collection = self._collections[OBJECT if mesh_spec.role == "object" else HUMAN]
+        if list(obj.users_collection) != [collection]:
+            for coll in list(obj.users_collection):
+                coll.objects.unlink(obj)
+            collection.objects.link(obj)
+        obj.hide_render = False
+        return obj
+
+    def _update_camera(self, scene: RenderScene):
+        cam = self._camera.data
+        cam.sensor_fit = "HORIZONTAL"
+        cam.sensor_width = SENSOR_WIDTH_MM
+        cam.lens = scene.focal_px * SENSOR_WIDTH_MM / scene.width
+        cam.shift_x = (scene.width / 2 - scene.cx) / scene.width
+        cam.shift_y = (scene.cy - scene.height / 2) / scene.width
+        cam.clip_start, cam.clip_end = 0.01, 100.0
+        for s in (self._colour, self._label):
+            s.render.resolution_x, s.render.resolution_y = scene.width, scene.height
+
+    def _update_lighting(self, lighting):
+        physical = isinstance(lighting, PhysicalLighting)
+        self._world_background.inputs["Strength"].default_value = lighting.env_strength if physical else 0.0
+        if not physical:
+            weights = sh_monomial_weights(lighting.coeffs)
+            for node, start in zip(self._sh_weights, range(0, 9, 3)):
+                for i in range(3):
+                    node.inputs[i].default_value = float(weights[start + i])
+        lights = lighting.lights if physical else ()
+        for i, spec in enumerate(lights):
+            if i == len(self._lights):
+                obj = bpy.data.objects.new(f"Light{i}", bpy.data.lights.new(f"Light{i}", spec.kind))
+                self._lights_collection.objects.link(obj)
+                self._lights.append(obj)
+            obj = self._lights[i]
+            if obj.data.type != spec.kind:
+                obj.data.type = spec.kind
+            data = obj.data
+            data.energy, data.color = spec.energy, tuple(spec.colour)
+            vector = np.asarray(spec.vector, dtype=float)
+            if spec.kind == "AREA":
+                data.shape, data.size = "DISK", spec.size
+                obj.location = vector
+                direction = vector - np.asarray(spec.target, dtype=float)  # the light's +Z axis
+            else:
+                data.angle = spec.size
+                obj.location = (0.0, 0.0, 0.0)
+                direction = vector
+            obj.rotation_mode = "QUATERNION"
+            obj.rotation_quaternion = _rotation_z_to(direction)
+            obj.hide_render = False
+        for obj in self._lights[len(lights):]:
+            obj.hide_render = True
+        return physical
+
+    def _update(self, scene: RenderScene):
+        self._update_camera(scene)
+        physical = self._update_lighting(scene.lighting)
+        names = set()
+        for mesh_spec in scene.meshes:
+            obj = self._update_mesh(mesh_spec)
+            self._set_material_inputs(obj.data.materials[0], mesh_spec.texture, physical)
+            names.add(mesh_spec.name)
+        for name, obj in self._objects.items():
+            if name not in names:
+                obj.hide_render = True
+        seed = (self.settings.seed * 1_000_003 + scene.seed) % 2**31
+        self._colour.cycles.seed = seed
+
+    # ----------------------------------------------------------------- rendering
+    def render(self, scene: RenderScene) -> RenderResult:
+        """Render the three passes of `scene`; RenderResult.timings holds seconds by stage."""
+        timings = {}
+        t = time.perf_counter()
+        self._update(scene)
+        timings["update"] = time.perf_counter() - (t0 := t)
+        t = time.perf_counter()
+        bpy.ops.render.render(write_still=True, scene=self._colour.name)
+        timings["render_colour"] = time.perf_counter() - t
+        t = time.perf_counter()
+        bpy.ops.render.render(write_still=True, scene=self._label.name)
+        timings["render_label"] = time.perf_counter() - t
+        t = time.perf_counter()
+        colour = _read_exr(self._colour.render.filepath)
+        label = _read_exr(self._label.render.filepath)
+        background = background_pixels(scene.background, scene.width, scene.height)
+        passes = {}
+        for name in PASSES:
+            rgba = np.stack([colour[f"{name}.Combined.{c}"] for c in "RGBA"], axis=-1)
+            depth = label[f"{name}.Depth.Z"]
+            depth = np.where(depth < BACKGROUND_DEPTH, depth, 0.0).astype(np.float32)
+            segm = np.round(label[f"{name}.{LABEL_ATTRIBUTE}.X"]).astype(np.uint8)
+            passes[name] = PassImages(rgb=composite(rgba, background), depth=depth, segm=segm)
+        timings["read_back"] = time.perf_counter() - t
+        timings["total"] = time.perf_counter() - t0
+        return RenderResult(passes=passes, timings=timings)
+
+    def bare_render_seconds(self, scene: RenderScene, repeats: int = 3) -> float:
+        """Seconds of `repeats` plain renders of `scene`'s full view layer with the colour settings and
+        nothing else (no label scene, no file output): the benchmark's reference."""
+        self._update(scene)
+        layers = self._colour.view_layers
+        for layer in layers:
+            layer.use = layer.name == PASSES[0]
+        try:
+            t = time.perf_counter()
+            for _ in range(repeats):
+                bpy.ops.render.render(write_still=False, scene=self._colour.name)
+            return time.perf_counter() - t
+        finally:
+            for layer in layers:
+                layer.use = True
+
+    def close(self):
+        shutil.rmtree(self._tmp, ignore_errors=True)
+
+
+def _rotation_z_to(direction) -> tuple:
+    """Quaternion (w, x, y, z) turning +Z onto `direction`."""
+    d = np.asarray(direction, dtype=float)
+    d = d / np.linalg.norm(d)
+    axis = np.cross((0.0, 0.0, 1.0), d)
+    s, c = np.linalg.norm(axis), d[2]
+    if s < 1e-9:
+        return (1.0, 0.0, 0.0, 0.0) if c > 0 else (0.0, 1.0, 0.0, 0.0)
+    angle = np.arctan2(s, c)
+    axis = axis / s * np.sin(angle / 2)
+    return (float(np.cos(angle / 2)), *map(float, axis))

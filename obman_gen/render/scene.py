@@ -1,0 +1,166 @@
+"""What the renderer draws: plain frozen dataclasses of numpy arrays, importable without bpy.
+
+Everything is in the camera frame of FORMAT.md (camera at the origin looking down -Z, +Y up, metres).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Union
+
+import numpy as np
+
+ROLES = ("body", "hand", "object")
+LIGHT_KINDS = ("AREA", "SUN")
+PASSES = ("full", "hand", "obj")  # rendered for every sample, in FORMAT.md channel order
+
+# A texture or background: an image file, an (H, W, 3) uint8 array, or an RGB colour in [0, 1] (sRGB).
+Image = Union[str, Path, np.ndarray, tuple]
+
+
+def is_colour(value) -> bool:
+    """True for an RGB triple (a texture or background given as a plain colour)."""
+    if isinstance(value, (str, Path)):
+        return False
+    arr = np.asarray(value)
+    return arr.shape == (3,) and arr.dtype.kind in "fi"
+
+
+def _check_image(value, what: str) -> None:
+    if isinstance(value, (str, Path)) or is_colour(value):
+        return
+    arr = np.asarray(value)
+    if arr.ndim != 3 or arr.shape[2] != 3 or arr.dtype != np.uint8:
+        raise ValueError(f"{what}: expected an image path, an (H, W, 3) uint8 array or an RGB colour, "
+                         f"got {arr.dtype} {arr.shape}")
+
+
+@dataclass(frozen=True, eq=False)
+class RenderMesh:
+    """One triangle mesh. `face_labels` are the segmentation values of FORMAT.md (1-24 body, 100 object).
+
+    `uv` holds per face-corner UVs (F, 3, 2) or None (then the texture must be a colour or is sampled
+    at UV (0, 0)). `smooth` interpolates vertex normals for shading.
+    """
+    name: str
+    role: str
+    verts: np.ndarray
+    faces: np.ndarray
+    uv: np.ndarray | None
+    texture: Image
+    face_labels: np.ndarray
+    smooth: bool = True
+
+    def __post_init__(self):
+        if self.role not in ROLES:
+            raise ValueError(f"mesh {self.name!r}: role {self.role!r} is not one of {ROLES}")
+        verts, faces = np.asarray(self.verts), np.asarray(self.faces)
+        if verts.ndim != 2 or verts.shape[1] != 3:
+            raise ValueError(f"mesh {self.name!r}: verts must be (V, 3), got {verts.shape}")
+        if faces.ndim != 2 or faces.shape[1] != 3 or len(faces) == 0:
+            raise ValueError(f"mesh {self.name!r}: faces must be (F, 3) with F > 0, got {faces.shape}")
+        if faces.min() < 0 or faces.max() >= len(verts):
+            raise ValueError(f"mesh {self.name!r}: face indices outside 0..{len(verts) - 1}")
+        if self.uv is not None and np.shape(self.uv) != (len(faces), 3, 2):
+            raise ValueError(f"mesh {self.name!r}: uv must be (F, 3, 2), got {np.shape(self.uv)}")
+        if np.shape(self.face_labels) != (len(faces),):
+            raise ValueError(f"mesh {self.name!r}: face_labels must be (F,), got {np.shape(self.face_labels)}")
+        _check_image(self.texture, f"mesh {self.name!r} texture")
+
+
+@dataclass(frozen=True)
+class ShLighting:
+    """ObMan's lighting: 9 grey spherical-harmonics coefficients, applied as emission (no shadows).
+
+    Order (L00, L1-1, L10, L11, L2-2, L2-1, L20, L21, L22), evaluated with the irradiance formula of
+    Ramamoorthi and Hanrahan (2001) on the shading normal in the camera frame, as SURREAL's sh.osl.
+    """
+    coeffs: np.ndarray
+
+    def __post_init__(self):
+        if np.shape(self.coeffs) != (9,):
+            raise ValueError(f"ShLighting.coeffs must have 9 values, got shape {np.shape(self.coeffs)}")
+
+
+@dataclass(frozen=True)
+class Light:
+    """A light with soft shadows, in the camera frame.
+
+    AREA: a disk of diameter `size` (m) at `vector` (a position), facing `target`; energy in W.
+    SUN: light arriving from the unit direction `vector` (pointing from the scene to the sun),
+    angular diameter `size` (rad), strength `energy` in W/m^2. `colour` is linear RGB.
+    """
+    kind: str
+    vector: tuple
+    size: float
+    energy: float
+    colour: tuple = (1.0, 1.0, 1.0)
+    target: tuple = (0.0, 0.0, -0.6)
+
+    def __post_init__(self):
+        if self.kind not in LIGHT_KINDS:
+            raise ValueError(f"light kind {self.kind!r} is not one of {LIGHT_KINDS}")
+
+
+@dataclass(frozen=True)
+class PhysicalLighting:
+    """A uniform white environment of strength `env_strength` plus shadow-casting lights."""
+    env_strength: float
+    lights: tuple = ()
+
+
+@dataclass(frozen=True, eq=False)
+class RenderScene:
+    """One sample to render: meshes, a pinhole camera (pixels), lighting, background, the cycles seed."""
+    meshes: tuple
+    width: int
+    height: int
+    focal_px: float
+    cx: float
+    cy: float
+    lighting: ShLighting | PhysicalLighting
+    background: Image
+    seed: int
+
+    def __post_init__(self):
+        names = [m.name for m in self.meshes]
+        if len(set(names)) != len(names):
+            raise ValueError(f"mesh names must be unique, got {names}")
+        if not isinstance(self.lighting, (ShLighting, PhysicalLighting)):
+            raise ValueError(f"lighting must be ShLighting or PhysicalLighting, got {type(self.lighting)}")
+        _check_image(self.background, "background")
+
+    def intrinsics(self) -> np.ndarray:
+        """K (3, 3) of the computer-vision camera frame (x right, y down, z forward)."""
+        return np.array([[self.focal_px, 0.0, self.cx], [0.0, self.focal_px, self.cy], [0.0, 0.0, 1.0]])
+
+
+@dataclass(frozen=True)
+class RenderSettings:
+    """Cycles settings shared by all samples of a worker (from the recipe)."""
+    samples: int = 64
+    adaptive_threshold: float = 0.01
+    denoise: bool = True
+    max_bounces: int = 4
+    threads: int = 2
+    seed: int = 0
+
+
+@dataclass(frozen=True, eq=False)
+class PassImages:
+    """One pass: rgb (H, W, 3) uint8 over the background, planar depth (H, W) float32 m (0 = background),
+    segm (H, W) uint8 hard labels."""
+    rgb: np.ndarray
+    depth: np.ndarray
+    segm: np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
+class RenderResult:
+    """The three passes of FORMAT.md by name: 'full', 'hand' (object hidden), 'obj' (object alone),
+    and the renderer's seconds by stage."""
+    passes: dict = field(default_factory=dict)
+    timings: dict = field(default_factory=dict)
+
+    def __getitem__(self, name: str) -> PassImages:
+        return self.passes[name]
