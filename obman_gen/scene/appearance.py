@@ -15,6 +15,7 @@ import numpy as np
 from PIL import Image
 
 from obman_gen.errors import ObmanError
+from obman_gen.render.colour import srgb_to_linear
 
 IMAGE_SUFFIXES = {".jpg", ".jpeg", ".png", ".bmp", ".webp"}
 # scikit-image's sample photos, by split (colour ones only, so that no split is greyscale-only).
@@ -128,11 +129,6 @@ def procedural_background(seed: int, width: int, height: int) -> np.ndarray:
         stripes = np.sin(2 * np.pi * freq * (np.cos(angle) * xx + np.sin(angle) * yy))
         out += 0.15 * stripes[..., None] * (rng.random(3) - 0.5)
     return (np.clip(base + out, 0.0, 1.0) * 255 + 0.5).astype(np.uint8)
-
-
-def srgb_to_linear(c: np.ndarray) -> np.ndarray:
-    c = np.asarray(c, float)
-    return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
 
 
 def hsv_to_rgb(hsv: np.ndarray) -> np.ndarray:
