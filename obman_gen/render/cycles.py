@@ -26,7 +26,7 @@ import bpy
 import numpy as np
 import OpenEXR
 
-from obman_gen.render.colour import background_pixels, composite
+from obman_gen.render.colour import background_pixels, composite, srgb_to_linear
 from obman_gen.render.lighting import MONOMIALS, sh_monomial_weights
 from obman_gen.render.scene import (PASSES, PassImages, PhysicalLighting, RenderResult, RenderScene,
                                     RenderSettings, is_colour)
@@ -279,7 +279,7 @@ class Renderer:
         nodes, links = mat.node_tree.nodes, mat.node_tree.links
         source = nodes["Colour"] if is_colour(texture) else nodes["Texture"]
         if is_colour(texture):
-            nodes["Colour"].outputs[0].default_value = (*np.asarray(texture, dtype=float), 1.0)
+            nodes["Colour"].outputs[0].default_value = (*map(float, srgb_to_linear(texture)), 1.0)
         else:
             image = self._image(texture)
             if nodes["Texture"].image != image:

@@ -1,0 +1,152 @@
+"""Rendered passes against independent ray casting of the same meshes (renders in a child process)."""
+import sys
+
+import numpy as np
+import pytest
+import trimesh
+
+from obman_gen.render.colour import srgb_to_linear
+from obman_gen.render.demo import OBMAN_SH, demo_scene
+from obman_gen.render.keep import keep_reason
+from obman_gen.render.lighting import sh_irradiance
+from obman_gen.render.scene import Light, PhysicalLighting, RenderScene, RenderSettings
+from obman_gen.render.worker import RenderProcess
+
+pytestmark = pytest.mark.slow
+SETTINGS = RenderSettings(samples=8, adaptive_threshold=0.01, denoise=True, max_bounces=2, threads=2, seed=3)
+
+
+@pytest.fixture(scope="module")
+def renderer():
+    with RenderProcess(SETTINGS) as proc:
+        yield proc
+
+
+@pytest.fixture(scope="module")
+def scene():
+    # Off-centre principal point and a non-square image, so the intrinsics are really tested.
+    base = demo_scene(64, 48, object_centre=(0.01, 0.005, -0.5))
+    return RenderScene(base.meshes, 64, 48, 130.0, 30.3, 21.7, base.lighting, base.background, seed=1)
+
+
+@pytest.fixture(scope="module")
+def result(renderer, scene):
+    return renderer.render(scene)
+
+
+def ray_cast(scene, roles):
+    """Planar depth, label and hit normal per pixel centre through K, for the meshes of `roles`."""
+    meshes = [m for m in scene.meshes if m.role in roles]
+    combined = trimesh.util.concatenate([trimesh.Trimesh(m.verts, m.faces, process=False) for m in meshes])
+    labels = np.concatenate([m.face_labels for m in meshes])
+    h, w = scene.height, scene.width
+    v, u = np.mgrid[0:h, 0:w] + 0.5
+    rays = np.linalg.inv(scene.intrinsics()) @ np.stack([u.ravel(), v.ravel(), np.ones(h * w)])
+    rays = (rays * np.array([[1.0], [-1.0], [-1.0]])).T  # computer-vision camera -> Blender camera
+    points, ray_ids, tri_ids = combined.ray.intersects_location(np.zeros_like(rays), rays, multiple_hits=False)
+    depth, segm = np.zeros(h * w), np.zeros(h * w, dtype=np.uint8)
+    depth[ray_ids] = -points[:, 2]
+    segm[ray_ids] = labels[tri_ids]
+    normals = np.zeros((h * w, 3))
+    normals[ray_ids] = combined.face_normals[tri_ids]
+    return depth.reshape(h, w), segm.reshape(h, w), normals.reshape(h, w, 3), points, ray_ids
+
+
+def interior(mask):
+    """Pixels whose 4-neighbours share the mask."""
+    m = np.pad(mask, 1)
+    return mask & m[:-2, 1:-1] & m[2:, 1:-1] & m[1:-1, :-2] & m[1:-1, 2:]
+
+
+PASS_ROLES = {"full": ("body", "hand", "object"), "hand": ("body", "hand"), "obj": ("object",)}
+
+
+def test_bpy_stays_out_of_this_process(result):
+    assert "bpy" not in sys.modules
+
+
+@pytest.mark.parametrize("name", ["full", "hand", "obj"])
+def test_depth_is_planar_and_matches_ray_casting(result, scene, name):
+    depth, segm, _, points, ray_ids = ray_cast(scene, PASS_ROLES[name])
+    rendered = result[name].depth
+    assert rendered.dtype == np.float32
+    np.testing.assert_array_equal(rendered > 0, depth > 0)
+    inside = np.zeros_like(segm, dtype=bool)
+    for label in np.unique(segm[segm > 0]):
+        inside |= interior(segm == label)
+    assert inside.sum() > 50
+    assert np.abs(rendered - depth)[inside].max() < 1e-3
+    # Off-axis, ray distance differs from planar depth by more than 1 mm: the pass is planar depth.
+    distance = np.zeros(depth.size)
+    distance[ray_ids] = np.linalg.norm(points, axis=1)
+    off_axis = inside & (distance.reshape(depth.shape) - depth > 2e-3)
+    assert name == "obj" or off_axis.sum() > 20
+
+
+@pytest.mark.parametrize("name", ["full", "hand", "obj"])
+def test_segmentation_matches_projection(result, scene, name):
+    _, segm, _, _, _ = ray_cast(scene, PASS_ROLES[name])
+    rendered = result[name].segm
+    for label in np.unique(segm):
+        a, b = rendered == label, segm == label
+        assert (a & b).sum() / (a | b).sum() >= 0.98, label
+    assert set(np.unique(rendered)) == set(np.unique(segm))
+
+
+def test_object_hidden_and_shown(result):
+    assert (result["hand"].segm == 100).sum() == 0
+    assert set(np.unique(result["obj"].segm)) == {0, 100}
+    assert (result["full"].segm == 100).sum() > 0
+    # Where the object is in front, the full pass shows the object, the hand pass the hand behind it.
+    front = (result["full"].segm == 100) & (result["hand"].segm == 22)
+    assert front.sum() > 0
+    assert (result["full"].depth[front] < result["hand"].depth[front]).all()
+    assert (result["obj"].rgb != result["full"].rgb).any(axis=-1)[result["hand"].segm > 0].mean() > 0.5
+
+
+def test_background_composited(result, scene):
+    expected = np.round(np.asarray(scene.background) * 255).astype(np.uint8)
+    empty = result["obj"].segm == 0
+    empty = interior(interior(empty))  # away from anti-aliased edges (the filter is 1.5 px wide)
+    bad = result["obj"].rgb[empty] != expected
+    assert empty.sum() > 1000 and not bad.any(), result["obj"].rgb[empty][bad.any(-1)]
+
+
+def test_sh_emission_matches_irradiance(result, scene):
+    """Flat-shaded body boxes: each pixel is albedo * E(normal) (no shadows, no bounces)."""
+    _, segm, normals, _, _ = ray_cast(scene, PASS_ROLES["hand"])
+    inside = interior(segm == 1)
+    albedo = srgb_to_linear(np.asarray(scene.meshes[0].texture))
+    expected = albedo * sh_irradiance(OBMAN_SH, normals[inside].reshape(-1, 3))[:, None]
+    rendered = srgb_to_linear(result["hand"].rgb[inside] / 255.0)
+    error = np.abs(rendered - expected)
+    assert inside.sum() > 100 and error.mean() < 0.005 and error.max() < 0.03  # a few 8-bit steps
+
+
+def test_deterministic_and_updated_in_place(renderer, scene, result):
+    other = demo_scene(64, 48, object_centre=(0.0, 0.02, -0.45), object_subdivisions=2, seed=5)
+    moved = renderer.render(other)  # different topology of the object, then back
+    assert (moved["obj"].segm != result["obj"].segm).any()
+    again = renderer.render(scene)
+    for name in ("full", "hand", "obj"):
+        np.testing.assert_array_equal(again[name].rgb, result[name].rgb)
+        np.testing.assert_array_equal(again[name].depth, result[name].depth)
+        np.testing.assert_array_equal(again[name].segm, result[name].segm)
+
+
+def test_physical_lighting_casts_shadows(renderer):
+    """A light above the camera: the object's shadow darkens the body in the full pass only (the
+    hand pass has no object, hence no shadow)."""
+    light = Light("AREA", (0.0, 0.1, -0.2), 0.05, 2.0, target=(0.0, 0.0, -0.55))
+    lit = renderer.render(demo_scene(64, 64, lighting=PhysicalLighting(0.0, (light,))))
+    body = interior((lit["hand"].segm > 0) & (lit["full"].segm == lit["hand"].segm))
+    darkening = lit["hand"].rgb.astype(int).sum(-1) - lit["full"].rgb.astype(int).sum(-1)
+    assert (darkening[body] > 60).sum() >= 20
+    assert lit["hand"].rgb[body].mean() > 40
+
+
+def test_keep_rules(result):
+    assert keep_reason(result, "right", 10, 10, 0.4) is None
+    assert keep_reason(result, "left", 10, 10, 0.4) == "hand_pixels"
+    assert keep_reason(result, "right", 10, 10_000, 0.4) == "obj_pixels"
+    assert keep_reason(result, "right", 10, 10, 0.999) in (None, "obj_visibility")
