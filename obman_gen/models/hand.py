@@ -1,0 +1,348 @@
+"""A MANO-style hand with two sources behind one interface: the built-in Anny hand and MANO.
+
+Pose: 48 axis-angle values, 3 for the global rotation (about the wrist joint) and 3 per finger
+joint in MANO's order (index1-3, middle1-3, pinky1-3, ring1-3, thumb1-3), each a rotation about
+the joint's rest position in the rest pose's axes (MANO's convention; zero = the rest hand).
+``forward`` returns the vertices, the 16 joints, the 21 keypoints of FORMAT.md (wrist; thumb,
+index, middle, ring, pinky, each MCP, PIP, DIP, tip; tips are mesh vertices) and the joints'
+world transforms.
+
+Built-in Anny hand: the exported ``anny-hand.R`` / ``.L`` rig (see ``anny_export``) with its 21
+bones folded onto the 16 MANO joints by ``ANNY_BONE_TO_MANO``: the root (a stub of the forearm),
+the wrist and the four metacarpals move rigidly with the palm, i.e. with MANO's wrist joint, and
+the finger bones are the finger joints (finger1 = thumb, finger2..5 = index..pinky). Its frame is
+Anny's (body) frame translated so that the rest wrist joint is at the origin for every shape.
+Its 10 shape values are ``anny_export.SHAPE_LABELS``. The left hand is the exact mirror (x -> -x)
+of the right, with the same vertex order; mirrored poses are given by :func:`mirror_pose`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from obman_gen.errors import ObmanError
+from obman_gen.models.kinematics import SkinnedMesh, axis_angle_to_matrix, check_parents, matrix_to_axis_angle
+from obman_gen.models.rig_cache import load_rig, rig_path
+
+SIDES = ("right", "left")
+MANO_JOINT_NAMES = (
+    "wrist",
+    "index1", "index2", "index3",
+    "middle1", "middle2", "middle3",
+    "pinky1", "pinky2", "pinky3",
+    "ring1", "ring2", "ring3",
+    "thumb1", "thumb2", "thumb3",
+)  # fmt: skip
+MANO_PARENTS = np.array([-1, 0, 1, 2, 0, 4, 5, 0, 7, 8, 0, 10, 11, 0, 13, 14])
+FINGERS = ("thumb", "index", "middle", "ring", "pinky")  # order of tip_vertex_ids and keypoints
+FINGER_JOINTS = {f: tuple(MANO_JOINT_NAMES.index(f"{f}{i}") for i in (1, 2, 3)) for f in FINGERS}
+# The 21 keypoints of FORMAT.md as indices into concat(16 joints, 5 tips in FINGERS order).
+KEYPOINT_SOURCES = np.array([0] + [k for i, f in enumerate(FINGERS) for k in (*FINGER_JOINTS[f], 16 + i)])
+KEYPOINT_NAMES = ("wrist",) + tuple(f"{f}_{p}" for f in FINGERS for p in ("mcp", "pip", "dip", "tip"))
+
+# Anny hand bone (side suffix removed) -> MANO joint.
+ANNY_BONE_TO_MANO = {
+    "root": 0, "wrist": 0,
+    "metacarpal1": 0, "metacarpal2": 0, "metacarpal3": 0, "metacarpal4": 0,
+    "finger1-1": 13, "finger1-2": 14, "finger1-3": 15,
+    "finger2-1": 1, "finger2-2": 2, "finger2-3": 3,
+    "finger3-1": 4, "finger3-2": 5, "finger3-3": 6,
+    "finger4-1": 10, "finger4-2": 11, "finger4-3": 12,
+    "finger5-1": 7, "finger5-2": 8, "finger5-3": 9,
+}  # fmt: skip
+ANNY_WRIST_BONE = "wrist"
+
+# Reflection x -> -x acting on axis-angle vectors (pseudo-vectors): (x, y, z) -> (x, -y, -z).
+_MIRROR_AXIS_ANGLE = np.array([1.0, -1.0, -1.0])
+_MIRROR_POINT = np.array([-1.0, 1.0, 1.0])
+
+
+def mirror_pose(pose: np.ndarray) -> np.ndarray:
+    """The pose (..., 3k axis-angle values) of the mirror image (x -> -x) of a posed hand."""
+    pose = np.asarray(pose, dtype=np.float64)
+    return (pose.reshape(pose.shape[:-1] + (-1, 3)) * _MIRROR_AXIS_ANGLE).reshape(pose.shape)
+
+
+def mirror_points(points: np.ndarray) -> np.ndarray:
+    return np.asarray(points) * _MIRROR_POINT
+
+
+@dataclass(frozen=True)
+class HandOutput:
+    verts: np.ndarray  # (V, 3)
+    joints: np.ndarray  # (16, 3) MANO order
+    keypoints: np.ndarray  # (21, 3) FORMAT.md order
+    transforms: np.ndarray  # (16, 4, 4) world transform of each joint
+
+
+@dataclass(frozen=True, eq=False)
+class HandModel:
+    """A MANO-style hand; see the module docstring for the conventions."""
+
+    side: str
+    name: str  # 'anny-hand' or 'mano'
+    mesh: SkinnedMesh
+    faces: np.ndarray  # (F, 3)
+    tip_vertex_ids: np.ndarray  # (5,) thumb, index, middle, ring, pinky
+    pca_components: np.ndarray  # (45, 45) one component per row
+    pca_mean: np.ndarray  # (45,)
+    flexion_axes: np.ndarray  # (15, 3) unit flexion axis of each finger joint, rest-pose axes
+    uv: np.ndarray | None = None  # (T, 2)
+    uv_faces: np.ndarray | None = None  # (F, 3) into uv
+
+    @property
+    def num_verts(self) -> int:
+        return len(self.mesh.template)
+
+    @property
+    def parents(self) -> np.ndarray:
+        return self.mesh.parents
+
+    @property
+    def joint_weights(self) -> np.ndarray:
+        """(V, 16) skinning weights onto the MANO joints."""
+        return self.mesh.weights
+
+    @property
+    def template(self) -> np.ndarray:
+        return self.mesh.template
+
+    @property
+    def rest_joints(self) -> np.ndarray:
+        return self.mesh.rest_joints
+
+    @property
+    def face_corner_uvs(self) -> np.ndarray | None:
+        """(F, 3, 2) UV of each face corner, or None when the model has no UVs (MANO)."""
+        return None if self.uv is None else self.uv[self.uv_faces]
+
+    def forward(
+        self, pose48: np.ndarray, shape10: np.ndarray | None = None, trans: np.ndarray | None = None
+    ) -> HandOutput:
+        pose48 = np.asarray(pose48, dtype=np.float64).ravel()
+        if pose48.size != 48:
+            raise ValueError(f"hand pose must have 48 values (3 global + 45 fingers), got {pose48.size}")
+        verts, world = self.mesh.pose(axis_angle_to_matrix(pose48.reshape(16, 3)), shape10, trans)
+        joints = world[:, :3, 3]
+        keypoints = np.concatenate([joints, verts[self.tip_vertex_ids]])[KEYPOINT_SOURCES]
+        return HandOutput(verts=verts, joints=joints, keypoints=keypoints, transforms=world)
+
+    def pca_to_pose(self, coeffs: np.ndarray, with_mean: bool = True) -> np.ndarray:
+        """45 finger values from the first ``len(coeffs)`` PCA coefficients (plus the mean)."""
+        coeffs = np.asarray(coeffs, dtype=np.float64).ravel()
+        pose = coeffs @ self.pca_components[: coeffs.size]
+        return pose + self.pca_mean if with_mean else pose
+
+    def pose_to_pca(self, pose45: np.ndarray, with_mean: bool = True) -> np.ndarray:
+        """The 45 PCA coefficients of 45 finger values (of ``pose45 - pca_mean`` when ``with_mean``)."""
+        pose45 = np.asarray(pose45, dtype=np.float64).ravel()
+        centred = pose45 - self.pca_mean if with_mean else pose45
+        return np.linalg.solve(self.pca_components.T, centred)
+
+
+def load_hand(source: str, side: str, mano_dir: Path | None = None) -> HandModel:
+    """The hand of ``side`` ('right' or 'left') from ``source``: 'anny' (built-in) or 'mano'.
+
+    'mano' reads ``mano_dir/MANO_RIGHT.pkl`` or ``MANO_LEFT.pkl`` (the official files, never shipped).
+    """
+    if side not in SIDES:
+        raise ObmanError(f"hand side {side!r} is not one of {SIDES}")
+    if source == "anny":
+        return _load_anny_hand(side)
+    if source == "mano":
+        from obman_gen.models.official_files import load_mano_hand
+
+        if mano_dir is None:
+            raise ObmanError("hand source 'mano' needs the folder holding MANO_RIGHT.pkl / MANO_LEFT.pkl")
+        return load_mano_hand(Path(mano_dir), side)
+    raise ObmanError(f"hand source {source!r} is not one of ('anny', 'mano')")
+
+
+_ANNY_HANDS: dict[tuple[str, str], HandModel] = {}
+
+
+def _load_anny_hand(side: str) -> HandModel:
+    """The built-in hand, built once per process and rig file."""
+    key = (str(rig_path(f"hand_{side}")), side)
+    if key not in _ANNY_HANDS:
+        _ANNY_HANDS[key] = anny_hand_from_rig(load_rig(f"hand_{side}"), side)
+    return _ANNY_HANDS[key]
+
+
+def anny_bone_to_mano_joint(bone_labels, bone_parents) -> np.ndarray:
+    """MANO joint of each Anny bone, after checking that the rig's tree folds onto MANO's."""
+    names = [str(label).rsplit(".", 1)[0] for label in bone_labels]
+    unknown = [n for n in names if n not in ANNY_BONE_TO_MANO]
+    if unknown:
+        raise ValueError(f"Anny hand bones without a MANO joint: {unknown}")
+    joint_of = np.array([ANNY_BONE_TO_MANO[n] for n in names])
+    for bone, parent in enumerate(bone_parents):
+        if parent < 0:
+            continue
+        joint, parent_joint = joint_of[bone], joint_of[parent]
+        if joint != parent_joint and MANO_PARENTS[joint] != parent_joint:
+            raise ValueError(
+                f"Anny bone {names[bone]} (MANO {MANO_JOINT_NAMES[joint]}) has parent {names[parent]} "
+                f"(MANO {MANO_JOINT_NAMES[parent_joint]}), not MANO's parent"
+            )
+    return joint_of
+
+
+def dense_weights(indices: np.ndarray, values: np.ndarray, count: int) -> np.ndarray:
+    """(V, count) weights from per-vertex (V, k) bone indices and weights."""
+    dense = np.zeros((len(indices), count))
+    np.add.at(dense, (np.repeat(np.arange(len(indices)), indices.shape[1]), indices.ravel()), values.ravel())
+    return dense
+
+
+def anny_hand_from_rig(rig: dict[str, np.ndarray], side: str) -> HandModel:
+    """The built-in hand from an exported Anny hand rig (see ``anny_export``)."""
+    labels = [str(label) for label in rig["bone_labels"]]
+    joint_of = anny_bone_to_mano_joint(labels, rig["bone_parents"])
+    names = [label.rsplit(".", 1)[0] for label in labels]
+    joint_bones = [names.index(ANNY_WRIST_BONE)] + [
+        int(np.flatnonzero(joint_of == j)[0]) for j in range(1, 16)
+    ]
+    wrist = joint_bones[0]
+    heads, head_dirs = rig["bone_heads"], rig["bone_head_shape_dirs"]
+    bone_weights = dense_weights(rig["weight_indices"], rig["weight_values"], len(labels))
+    mesh = SkinnedMesh(
+        template=rig["template"] - heads[wrist],
+        shape_dirs=rig["shape_dirs"] - head_dirs[wrist][None],
+        rest_joints=heads[joint_bones] - heads[wrist],
+        joint_shape_dirs=head_dirs[joint_bones] - head_dirs[wrist][None],
+        parents=check_parents(MANO_PARENTS),
+        weights=bone_weights @ np.eye(16)[joint_of],
+    )
+    tips = fingertip_vertices(mesh.template, mesh.rest_joints, mesh.weights)
+    flexion = flexion_axes(mesh.rest_joints, side)
+    components, mean = synthetic_grasp_pca(mesh.rest_joints, side)
+    return HandModel(
+        side=side,
+        name="anny-hand",
+        mesh=mesh,
+        faces=rig["faces"],
+        tip_vertex_ids=tips,
+        pca_components=components,
+        pca_mean=mean,
+        flexion_axes=flexion,
+        uv=rig["uv"],
+        uv_faces=rig["uv_faces"],
+    )
+
+
+def fingertip_vertices(verts: np.ndarray, joints: np.ndarray, weights: np.ndarray) -> np.ndarray:
+    """Per finger (FINGERS order), the vertex of its distal segment farthest along that segment.
+
+    The segment's direction is taken from the PIP to the DIP joint (MANO's joints 2 -> 3 of a finger).
+    """
+    dominant = weights.argmax(axis=1)
+    tips = []
+    for finger in FINGERS:
+        _, middle, distal = FINGER_JOINTS[finger]
+        direction = joints[distal] - joints[middle]
+        candidates = np.flatnonzero(dominant == distal)
+        reach = (verts[candidates] - joints[distal]) @ direction
+        tips.append(candidates[np.argmax(reach)])
+    return np.array(tips)
+
+
+def palm_frame(joints: np.ndarray, side: str) -> tuple[np.ndarray, np.ndarray]:
+    """Unit palm normal (out of the palm) and unit wrist-to-middle-finger direction of rest joints."""
+    wrist = joints[0]
+    index1, middle1, pinky1 = (joints[MANO_JOINT_NAMES.index(n)] for n in ("index1", "middle1", "pinky1"))
+    normal = np.cross(index1 - wrist, pinky1 - wrist)
+    if side == "left":
+        normal = -normal
+    along = middle1 - wrist
+    return normal / np.linalg.norm(normal), along / np.linalg.norm(along)
+
+
+def flexion_axes(joints: np.ndarray, side: str) -> np.ndarray:
+    """(15, 3) unit axis about which a positive rotation of each finger joint curls it into the palm.
+
+    For a joint with segment direction d (to its child joint; the distal joint reuses its
+    parent segment's direction) and palm normal n, the axis is d x n (mirrored for the left hand).
+    """
+    normal, _ = palm_frame(joints, side)
+    axes = np.zeros((15, 3))
+    for chain in FINGER_JOINTS.values():
+        for position, joint in enumerate(chain):
+            start = min(position, 1)
+            axis = np.cross(joints[chain[start + 1]] - joints[chain[start]], normal)
+            axes[joint - 1] = axis / np.linalg.norm(axis) * (-1.0 if side == "left" else 1.0)
+    return axes
+
+
+# Parameters of the synthetic grasp poses behind the built-in PCA basis (radians).
+_PCA_SAMPLES = 4000
+_PCA_SEED = 20190616
+_FLEX_RANGE = {"mcp": (-0.25, 1.6), "pip": (0.0, 1.8), "dip": (0.0, 1.3)}
+_SPREAD_GAIN = {"index": 1.0, "middle": 0.25, "ring": -0.5, "pinky": -1.0}
+
+
+def _compose(*axis_angles: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
+    """Axis-angle vectors (N, 3) of rotations about (axis (3,), angles (N,)), applied in order."""
+    total = np.eye(3)
+    for axis, angles in axis_angles:
+        total = axis_angle_to_matrix(angles[:, None] * axis) @ total
+    return matrix_to_axis_angle(total)
+
+
+def synthetic_grasp_poses(joints: np.ndarray, rng: np.random.Generator, count: int) -> np.ndarray:
+    """(count, 45) plausible grasp poses of a right hand with rest joints ``joints``.
+
+    Model (radians): a grip closure c ~ U(0, 1) shared by the fingers. Each long finger closes by
+    c_f = clip(c + N(0, 0.12), 0, 1) about its flexion axes (:func:`flexion_axes`): MCP 1.35 c_f,
+    PIP 1.5 c_f, DIP 0.6 PIP (GraspIt's coupling), each plus N(0, 0.08) and clipped to
+    ``_FLEX_RANGE``; then its MCP fans out about the palm normal by a shared spread N(0, 0.12)
+    times ``_SPREAD_GAIN`` plus N(0, 0.04), clipped to +-0.35. The thumb, with
+    c_t = clip(c + N(0, 0.15), 0, 1) and opposition o = clip(0.2 + 0.8 c + N(0, 0.15), 0, 1):
+    its first joint lifts out of the palm plane by 0.9 o (about the wrist-to-middle direction)
+    and then swings across the palm by 0.5 c_t (about the palm normal); the other two flex by
+    0.6 c_t and 0.8 c_t.
+    """
+    flex = flexion_axes(joints, "right")
+    normal, along = palm_frame(joints, "right")
+    closure = rng.uniform(0.0, 1.0, count)
+    spread = rng.normal(0.0, 0.12, count)
+    rotvecs = np.zeros((count, 16, 3))
+    for finger in ("index", "middle", "ring", "pinky"):
+        mcp_j, pip_j, dip_j = FINGER_JOINTS[finger]
+        c_f = np.clip(closure + rng.normal(0.0, 0.12, count), 0.0, 1.0)
+        mcp = np.clip(1.35 * c_f + rng.normal(0.0, 0.08, count), *_FLEX_RANGE["mcp"])
+        pip = np.clip(1.5 * c_f + rng.normal(0.0, 0.08, count), *_FLEX_RANGE["pip"])
+        dip = np.clip(0.6 * pip + rng.normal(0.0, 0.08, count), *_FLEX_RANGE["dip"])
+        fan = np.clip(spread * _SPREAD_GAIN[finger] + rng.normal(0.0, 0.04, count), -0.35, 0.35)
+        rotvecs[:, mcp_j] = _compose((flex[mcp_j - 1], mcp), (normal, fan))
+        rotvecs[:, pip_j] = pip[:, None] * flex[pip_j - 1]
+        rotvecs[:, dip_j] = dip[:, None] * flex[dip_j - 1]
+    c_t = np.clip(closure + rng.normal(0.0, 0.15, count), 0.0, 1.0)
+    opposition = np.clip(0.2 + 0.8 * closure + rng.normal(0.0, 0.15, count), 0.0, 1.0)
+    cmc, mcp_t, ip_t = FINGER_JOINTS["thumb"]
+    rotvecs[:, cmc] = _compose((along, -0.9 * opposition), (normal, 0.5 * c_t))
+    rotvecs[:, mcp_t] = (0.6 * c_t)[:, None] * flex[mcp_t - 1]
+    rotvecs[:, ip_t] = (0.8 * c_t)[:, None] * flex[ip_t - 1]
+    return rotvecs[:, 1:].reshape(count, 45)
+
+
+def synthetic_grasp_pca(joints: np.ndarray, side: str) -> tuple[np.ndarray, np.ndarray]:
+    """PCA basis (45, 45) (rows by decreasing variance) and mean (45,) of synthetic grasp poses.
+
+    The poses come from :func:`synthetic_grasp_poses` with a fixed seed, built on the right hand
+    (the left hand's joints are mirrored first and its basis is the mirror of the result), so the
+    basis is deterministic and ``pose_to_pca`` commutes with :func:`mirror_pose`. Each row's sign
+    makes its largest entry positive.
+    """
+    right_joints = mirror_points(joints) if side == "left" else joints
+    poses = synthetic_grasp_poses(right_joints, np.random.default_rng(_PCA_SEED), _PCA_SAMPLES)
+    mean = poses.mean(axis=0)
+    _, _, components = np.linalg.svd(poses - mean, full_matrices=True)
+    signs = np.sign(components[np.arange(45), np.abs(components).argmax(axis=1)])
+    components = components * signs[:, None]
+    if side == "left":
+        return mirror_pose(components), mirror_pose(mean)
+    return components, mean
