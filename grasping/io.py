@@ -1,0 +1,117 @@
+"""Grasp files: ours (ObMan's wrapper, our grasp fields), ObMan's released files, mano_grasp's JSON.
+
+Ours, one JSON per object: ``{object_cat, object_id, object_scale, grasps}``, grasps sorted by G, each
+``{side, mano_pose (48), mano_trans (3), contacts [{part, point, normal}], epsilon, volume, N_p,
+palm_contact, G, max_penetration_mm, seed}``. Poses, points and normals are in the frame of the
+watertight object mesh, metres; ``mano_pose`` is MANO's (global axis-angle, then 15 joints in MANO
+order index, middle, pinky, ring, thumb; no PCA mean added); a vertex goes to
+``G_j [I | -J_j] v + mano_trans`` (the global rotation is about the wrist joint). ``normal`` is the
+object's unit inward normal at ``point``. ``N_p`` counts the palm.
+
+ObMan's released files (read by obman_render's ``read_grasp_folder``): the same wrapper; each grasp
+has ``pose`` (GraspIt wrist: x, y, z, qx, qy, qz, qw), ``dofs`` (20 GraspIt DOF, rad), ``mano_pose``
+(48, taken as MANO order as obman_render does), ``mano_trans`` nested as ``[[x, y, z]]``,
+``quality`` (G), ``epsilon``, ``volume``; the object is ShapeNet's model scaled by ``object_scale``.
+
+mano_grasp's JSON (``generate_grasps``): a bare list of such grasps (plus ``body``, ``contacts``
+``[{link, pose}]``, ``link_in_contact``). Its exporter walked the chains in the order index, mid,
+ring, pinky, thumb while GraspIt's chains (and MANO) are index, mid, pinky, ring, thumb: so slots
+21:30 of ``mano_pose`` hold the ring finger and 30:39 the pinky, and links named ``ring_*`` are the
+pinky and vice versa (mano_grasp PR #2, obman_render issue #8). :func:`read_mano_grasp_json` swaps
+both back unless told the file came from a fixed exporter.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+
+from .hand import PART_NAMES
+
+GRASP_FIELDS = ("side", "mano_pose", "mano_trans", "contacts", "epsilon", "volume", "N_p", "palm_contact", "G",
+                "max_penetration_mm", "seed")
+PINKY_SLOTS = slice(3 + 18, 3 + 27)  # MANO order: global, index, middle, pinky, ring, thumb
+RING_SLOTS = slice(3 + 27, 3 + 36)
+
+
+def grasp_record(grasp, hand, side: str, seed: int) -> dict:
+    """Our JSON record of a :class:`grasping.search.Grasp` (exactly :data:`GRASP_FIELDS`)."""
+    return {
+        "side": side,
+        "mano_pose": [float(x) for x in hand.mano_pose(grasp.R, grasp.q)],
+        "mano_trans": [float(x) for x in grasp.trans],
+        "contacts": [{"part": PART_NAMES[c.part], "point": [float(x) for x in c.point],
+                      "normal": [float(x) for x in c.normal]} for c in grasp.contacts],
+        "epsilon": float(grasp.epsilon),
+        "volume": float(grasp.volume),
+        "N_p": int(grasp.n_parts),
+        "palm_contact": bool(grasp.palm_contact),
+        "G": float(grasp.G),
+        "max_penetration_mm": float(grasp.max_penetration_m * 1e3),
+        "seed": int(seed),
+    }
+
+
+def write_json_atomic(path: Path, data) -> None:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    tmp.write_text(json.dumps(data, indent=1))
+    os.replace(tmp, path)
+
+
+def write_object_grasps(path: Path, object_cat: str, object_id: str, object_scale: float, records: list) -> None:
+    records = sorted(records, key=lambda r: -r["G"])
+    write_json_atomic(path, {"object_cat": object_cat, "object_id": object_id, "object_scale": float(object_scale),
+                             "grasps": records})
+
+
+def _normalised(g: dict) -> dict:
+    """A grasp of any of the three formats as {mano_pose (48,), mano_trans (3,), G, epsilon, volume, ...}."""
+    trans = np.asarray(g["mano_trans"], float).reshape(-1)
+    if trans.shape != (3,):
+        raise ValueError(f"mano_trans must hold 3 numbers, got {g['mano_trans']!r}")
+    pose = np.asarray(g["mano_pose"], float)
+    if pose.shape != (48,):
+        raise ValueError(f"mano_pose must hold 48 numbers, got {pose.shape}")
+    out = {k: v for k, v in g.items() if k not in ("mano_pose", "mano_trans")}
+    out["mano_pose"] = pose
+    out["mano_trans"] = trans
+    out.setdefault("G", g.get("quality"))
+    return out
+
+
+def read_object_grasps(path: Path) -> dict:
+    """Our files and ObMan's released ones (nested ``mano_trans``, ``quality`` for G)."""
+    data = json.loads(Path(path).read_text())
+    for key in ("object_cat", "object_id", "object_scale", "grasps"):
+        if key not in data:
+            raise ValueError(f"{path}: not a grasp file, key {key!r} missing")
+    return {**data, "grasps": [_normalised(g) for g in data["grasps"]]}
+
+
+def read_mano_grasp_json(path: Path, swapped_ring_pinky: bool = True) -> list:
+    """mano_grasp's list of grasps, with ring and pinky put back in MANO order (see module doc)."""
+    data = json.loads(Path(path).read_text())
+    if not isinstance(data, list):
+        raise ValueError(f"{path}: mano_grasp writes a list of grasps, got {type(data).__name__}")
+    out = []
+    for g in data:
+        n = _normalised(g)
+        if swapped_ring_pinky:
+            pose = n["mano_pose"].copy()
+            pose[PINKY_SLOTS], pose[RING_SLOTS] = n["mano_pose"][RING_SLOTS], n["mano_pose"][PINKY_SLOTS]
+            n["mano_pose"] = pose
+            swap = {"ring": "pinky", "pinky": "ring"}
+
+            def fix(link: str) -> str:
+                finger, _, rest = link.partition("_")
+                return f"{swap.get(finger, finger)}_{rest}" if rest else link
+
+            n["contacts"] = [{**c, "link": fix(c["link"])} for c in g.get("contacts", [])]
+            n["link_in_contact"] = [fix(x) for x in g.get("link_in_contact", [])]
+        out.append(n)
+    return out

@@ -1,0 +1,348 @@
+"""GraspIt-style grasp search: candidate wrist poses, approach to contact, close, anneal.
+
+1. Candidates: a surface point drawn by area with its outward normal m; the palm faces it (palm
+   normal -> -m) at a stand-off, rolled uniformly about m; a pre-shape (fingers nearly open, drawn
+   abduction and thumb opposition, or drawn from the hand's pose PCA).
+2. Approach to contact: the hand moves along -m by conservative advancement (FCL distance is a safe
+   step for a translation) until some part is within the contact threshold.
+3. Close: chain by chain (index, middle, ring, pinky, thumb) the flexion DOF move at their speeds;
+   when a moving link collides (with the object or with another finger) the step is bisected until
+   the link is within the contact threshold, the DOF up to that link stop and the distal ones go on,
+   as GraspIt's autoGrasp.
+4. Quality: contacts, GraspIt's epsilon/volume, ObMan's G; rejected if the skinned hand penetrates the
+   object deeper than the bound or a distal joint is flexed beyond ObMan's 94 deg.
+5. Refinement: the best candidates are annealed (Metropolis on -G with a small contact-count term)
+   over wrist pose and pre-shape; every step re-runs approach and close.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import fcl
+import numpy as np
+
+from .contacts import Contact, find_contacts
+from .hand import CHAIN_JOINTS, RigidHand
+from .objects import GraspObject
+from .quality import grasp_score, grasp_wrench_quality
+from .rotations import axis_rotation, frame_from_z_x, random_rotation_small
+
+CLOSE_ORDER = (0, 1, 3, 2, 4)
+PRECISION_SHARE = 0.25  # index, middle, ring, pinky, thumb (indices into CHAINS)
+
+
+@dataclass(frozen=True)
+class SearchParams:
+    """The recipe's grasp keys (attribute names of the recipe's GraspConfig) and the search's own knobs."""
+    keep: int = 2
+    mu: float = 0.4
+    contact_mm: float = 0.2
+    merge_mm: float = 3.0
+    max_penetration_mm: float = 2.0
+    max_distal_flex_deg: float = 94.0
+    palm_gamma: float = 3.0
+    candidates: int = 64
+    anneal_steps: int = 60
+    refine: int = 0                 # candidates annealed; 0 = 2 * keep
+    close_step_deg: float = 4.0
+    anneal_rot_deg: float = 6.0
+    anneal_shift_mm: float = 4.0
+    anneal_dof_deg: float = 6.0
+    anneal_t0: float = 0.2
+
+    @classmethod
+    def from_config(cls, cfg, **overrides) -> "SearchParams":
+        """Take every field present on ``cfg`` (e.g. the recipe's frozen GraspConfig) by name."""
+        names = [f for f in cls.__dataclass_fields__]
+        values = {n: getattr(cfg, n) for n in names if hasattr(cfg, n)}
+        values.update(overrides)
+        return cls(**values)
+
+
+@dataclass
+class HandState:
+    """Wrist orientation, pre-approach translation and pre-shape: what annealing perturbs."""
+    R: np.ndarray
+    trans: np.ndarray
+    q: np.ndarray
+
+
+@dataclass
+class Grasp:
+    R: np.ndarray
+    trans: np.ndarray
+    q: np.ndarray
+    contacts: list
+    epsilon: float
+    volume: float
+    n_parts: int
+    palm_contact: bool
+    G: float
+    max_penetration_m: float
+    distal_flex_deg: float
+    valid: bool
+    reason: str
+    candidate: int = -1
+    step: int = -1
+
+    @property
+    def force_closure(self) -> bool:
+        return self.epsilon > 0.0
+
+
+@dataclass
+class SearchResult:
+    grasps: list                     # kept, sorted by G (best first)
+    evaluated: list = field(default_factory=list)  # one stats row per evaluated hand pose
+    seconds: float = 0.0
+
+
+class GraspSearch:
+    def __init__(self, hand: RigidHand, obj: GraspObject, params: SearchParams, pca=None):
+        self.hand = hand
+        self.obj = obj
+        self.p = params
+        self.pca = pca  # optional (components (K,45) rows, mean (45,)) for pre-shapes
+        self.contact_m = params.contact_mm * 1e-3
+        self._creq = fcl.CollisionRequest()
+        self._dreq = fcl.DistanceRequest()
+        lo, hi = hand.limits[:, 0], hand.limits[:, 1]
+        self.lo, self.hi = lo, hi
+        self.speeds = hand.close_speeds()
+        self.pairs_of = {j: [(a if b == j else b) for a, b in hand.self_pairs if j in (a, b)] for j in range(16)}
+
+    # ---- collision helpers ------------------------------------------------------------------
+    def _hits_object(self, j: int) -> bool:
+        return bool(fcl.collide(self.hand.fcl_objects[j], self.obj.fcl_object, self._creq, fcl.CollisionResult()))
+
+    def _hits_hand(self, j: int) -> bool:
+        objs = self.hand.fcl_objects
+        return any(fcl.collide(objs[j], objs[k], self._creq, fcl.CollisionResult()) for k in self.pairs_of[j])
+
+    def _hand_min_distance(self) -> float:
+        return min(fcl.distance(o, self.obj.fcl_object, self._dreq, fcl.DistanceResult()) for o in self.hand.fcl_objects)
+
+    # ---- candidates ---------------------------------------------------------------------------
+    def preshape(self, rng: np.random.Generator) -> np.ndarray:
+        """Pre-grasp DOF. Most draws are open hands (power grasps: the palm meets the object first, as
+        ObMan's score favours); a share are half-closed (precision grasps: fingertips first)."""
+        precision = rng.random() < PRECISION_SHARE
+        if self.pca is not None:
+            comps, mean = self.pca
+            q = self.hand.dofs_from_pose45(mean + rng.normal(size=len(comps)) @ comps)
+            q.reshape(5, 4)[:4, 1:] *= 0.5 if precision else 0.0
+        else:
+            q = np.zeros(20)
+            q.reshape(5, 4)[:4, 0] = self.hand.spread_sign[:4] * rng.uniform(0.0, 0.25)
+            flex = (0.1, 0.45) if precision else (-0.1, 0.1)
+            q.reshape(5, 4)[:4, 1:] = rng.uniform(*flex, (4, 3))
+            opp = (0.2, 0.7) if precision else (-0.15, 0.2)
+            q[16:20] = [rng.uniform(-0.3, 0.4), rng.uniform(*opp), rng.uniform(0.0, 0.3), rng.uniform(0.0, 0.3)]
+        return np.clip(q, self.lo, self.hi)
+
+    def initial_state(self, rng: np.random.Generator) -> HandState:
+        """Palm facing a random surface point from a stand-off, random roll about its normal."""
+        i = rng.integers(len(self.obj.samples))
+        point, normal = self.obj.samples[i], self.obj.sample_normals[i]
+        roll = rng.uniform(0.0, 2.0 * np.pi)
+        tangent = frame_from_z_x(normal, rng.normal(size=3))[:, 0]
+        tangent = axis_rotation(normal, roll) @ tangent
+        # rest frame (finger_dir, n x finger, palm_normal) -> world (tangent, ., -normal)
+        rest = np.stack([self.hand.finger_dir, np.cross(self.hand.palm_normal, self.hand.finger_dir), self.hand.palm_normal], axis=1)
+        world = np.stack([tangent, np.cross(-normal, tangent), -normal], axis=1)
+        R = world @ rest.T
+        standoff = 0.03
+        J0 = self.hand.rest_joints[0]
+        trans = point + normal * standoff - J0 - R @ (self.hand.palm_point - J0)
+        for _ in range(10):  # a pre-shape whose fingers do not already collide with each other
+            q = self.preshape(rng)
+            self.hand.set_part_transforms(self.hand.forward(R, trans, q))
+            if not any(self._hits_hand(j) for j in range(16)):
+                break
+        return HandState(R, trans, q)
+
+    # ---- approach and close ---------------------------------------------------------------
+    def approach(self, state: HandState) -> np.ndarray | None:
+        """Translation at first contact moving along the palm normal, or None if the hand misses."""
+        a = state.R @ self.hand.palm_normal
+        trans = state.trans.copy()
+        self.hand.set_part_transforms(self.hand.forward(state.R, trans, state.q))
+        if any(self._hits_hand(j) for j in range(16)):
+            return None  # the pre-shape itself is self-colliding
+        for _ in range(10):  # back off until the pre-shaped hand is clear of the object
+            if not any(self._hits_object(j) for j in range(16)):
+                break
+            trans -= a * 0.02
+            self.hand.set_part_transforms(self.hand.forward(state.R, trans, state.q))
+        else:
+            return None
+        travel_max = 4.0 * self.obj.max_radius + 0.2
+        travel = 0.0
+        for _ in range(60):
+            d = self._hand_min_distance()
+            if d <= 0.5 * self.contact_m:
+                return trans
+            move = d - 0.25 * self.contact_m
+            travel += move
+            if travel > travel_max:
+                return None
+            trans = trans + a * move
+            self.hand.set_part_transforms(self.hand.forward(state.R, trans, state.q))
+        return trans if self._hand_min_distance() < self.contact_m else None
+
+    def close(self, R: np.ndarray, trans: np.ndarray, q: np.ndarray) -> np.ndarray:
+        """Flex each chain until its links touch (see the module docstring); returns the final DOF."""
+        q = q.copy()
+        step = math.radians(self.p.close_step_deg)
+        hand = self.hand
+        for c in CLOSE_ORDER:
+            joints = CHAIN_JOINTS[c]
+            dofs = slice(4 * c, 4 * c + 4)
+            active = 1
+            while active <= 3:
+                dq = np.zeros(20)
+                dq[dofs][active:] = step * self.speeds[active:]
+                q_new = np.clip(q + dq, self.lo, self.hi)
+                if np.allclose(q_new, q):
+                    break
+                moving = joints[active - 1:]
+                T = hand.forward(R, trans, q_new)
+                hand.set_part_transforms(T, moving)
+                hit = self._first_hit(moving)
+                if hit is None:
+                    q = q_new
+                    continue
+                lo, hi = 0.0, 1.0
+                travel = step * hand.lever[moving[0]]
+                for _ in range(max(1, math.ceil(math.log2(max(travel / (0.5 * self.contact_m), 1.0))))):
+                    mid = 0.5 * (lo + hi)
+                    hand.set_part_transforms(hand.forward(R, trans, q + mid * (q_new - q)), moving)
+                    h = self._first_hit(moving)
+                    if h is None:
+                        lo = mid
+                    else:
+                        hi, hit = mid, h
+                q = q + lo * (q_new - q)
+                hand.set_part_transforms(hand.forward(R, trans, q), moving)
+                active = joints.index(hit) + 2
+        return q
+
+    def _first_hit(self, links) -> int | None:
+        for j in links:
+            if self._hits_object(j) or self._hits_hand(j):
+                return j
+        return None
+
+    # ---- evaluation ------------------------------------------------------------------------
+    def evaluate(self, state: HandState, candidate: int = -1, step: int = -1) -> Grasp | None:
+        trans = self.approach(state)
+        if trans is None:
+            return None
+        q = self.close(state.R, trans, state.q)
+        T = self.hand.forward(state.R, trans, q)
+        self.hand.set_part_transforms(T)
+        contacts = find_contacts(self.hand, self.obj, T, self.contact_m, self.p.merge_mm * 1e-3)
+        parts = sorted({c.part for c in contacts})
+        palm = 0 in parts
+        if contacts:
+            wq = grasp_wrench_quality(np.array([c.point for c in contacts]), np.array([c.normal for c in contacts]),
+                                      self.obj.com, self.obj.max_radius, self.p.mu)
+            eps, vol = wq.epsilon, wq.volume
+        else:
+            eps, vol = 0.0, 0.0
+        G = grasp_score(eps, vol, len(parts), palm, self.p.palm_gamma)
+        pen = self.penetration(T)
+        flex = float(self.hand.distal_flexion_deg(q).max())
+        reason = ""
+        if eps <= 0.0:
+            reason = "no force closure"
+        elif pen > self.p.max_penetration_mm * 1e-3:
+            reason = "penetration"
+        elif flex > self.p.max_distal_flex_deg:
+            reason = "distal hyper-flexion"
+        return Grasp(state.R, trans, q, contacts, eps, vol, len(parts), palm, G, pen, flex, reason == "", reason,
+                     candidate, step)
+
+    def penetration(self, T: np.ndarray) -> float:
+        """Deepest skin vertex inside the object, m (approximate signed distance; parts near it only)."""
+        centres = np.einsum("jab,jb->ja", T[:, :3, :3], self.hand.part_centres) + T[:, :3, 3]
+        near = self.obj.signed_distance(centres) < self.hand.part_radii + 0.002
+        ids = np.isin(self.hand.joint_weights.argmax(axis=1), np.flatnonzero(near))
+        if not ids.any():
+            return 0.0
+        verts = self.hand.skin(T)[ids]
+        return float(max(0.0, -self.obj.signed_distance(verts).min()))
+
+    @staticmethod
+    def energy(g: Grasp | None) -> float:
+        if g is None:
+            return 1.0
+        return -(g.G if g.valid else 0.0) - 0.02 * g.n_parts - 0.05 * g.palm_contact
+
+    def perturb(self, s: HandState, rng: np.random.Generator) -> HandState:
+        dR = random_rotation_small(rng, math.radians(self.p.anneal_rot_deg))
+        J0 = self.hand.rest_joints[0]
+        pivot = s.R @ (self.hand.palm_point - J0) + J0 + s.trans  # rotate about the palm centre
+        R = dR @ s.R
+        shift = rng.normal(size=3) * self.p.anneal_shift_mm * 1e-3
+        trans = pivot - J0 - R @ (self.hand.palm_point - J0) + shift
+        q = np.clip(s.q + rng.normal(size=20) * math.radians(self.p.anneal_dof_deg), self.lo, self.hi)
+        return HandState(R, trans, q)
+
+    def anneal(self, state: HandState, first: Grasp, rng: np.random.Generator, candidate: int, log: list) -> Grasp:
+        cur_s, cur_e, best = state, self.energy(first), first
+        steps = self.p.anneal_steps
+        for k in range(steps):
+            temp = self.p.anneal_t0 * (0.02 ** (k / max(1, steps - 1)))
+            s = self.perturb(cur_s, rng)
+            g = self.evaluate(s, candidate, k)
+            log.append(stats_row(g, candidate, k))
+            e = self.energy(g)
+            if e < cur_e or rng.random() < math.exp(-(e - cur_e) / temp):
+                cur_s, cur_e = s, e
+            if g is not None and (g.valid and (not best.valid or g.G > best.G)):
+                best = g
+        return best
+
+    def run(self, seed: int) -> SearchResult:
+        t0 = time.perf_counter()
+        log: list = []
+        starts = []
+        for c in range(self.p.candidates):
+            rng = np.random.default_rng([int(seed), c])
+            s = self.initial_state(rng)
+            g = self.evaluate(s, c, -1)
+            log.append(stats_row(g, c, -1))
+            if g is not None:
+                starts.append((self.energy(g), c, s, g, rng))
+        starts.sort(key=lambda t: (t[0], t[1]))
+        n_refine = self.p.refine or 2 * self.p.keep
+        best_per_candidate = {c: g for _, c, _, g, _ in starts if g.valid}
+        for _, c, s, g, rng in starts[:n_refine]:
+            b = self.anneal(s, g, rng, c, log)
+            if b.valid:
+                best_per_candidate[c] = b
+        ranked = sorted(best_per_candidate.values(), key=lambda g: (-g.G, g.candidate))
+        kept = []
+        for g in ranked:
+            if len(kept) == self.p.keep:
+                break
+            T = self.hand.forward(g.R, g.trans, g.q)
+            verts = self.hand.skin(T)
+            near = verts[self.obj.signed_distance(verts) < 0.002]
+            exact = self.obj.signed_distance_exact(near)
+            g.max_penetration_m = float(max(0.0, -exact.min())) if len(exact) else 0.0
+            if g.max_penetration_m <= self.p.max_penetration_mm * 1e-3:
+                kept.append(g)
+        return SearchResult(kept, log, time.perf_counter() - t0)
+
+
+def stats_row(g: Grasp | None, candidate: int, step: int) -> dict:
+    if g is None:
+        return {"candidate": candidate, "step": step, "reason": "approach missed the object"}
+    return {"candidate": candidate, "step": step, "epsilon": g.epsilon, "volume": g.volume, "N_p": g.n_parts,
+            "palm_contact": g.palm_contact, "G": g.G, "max_penetration_mm": g.max_penetration_m * 1e3,
+            "distal_flex_deg": g.distal_flex_deg, "valid": g.valid, "reason": g.reason}
