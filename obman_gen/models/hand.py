@@ -168,7 +168,13 @@ def _load_anny_hand(side: str) -> HandModel:
     """The built-in hand, built once per process and rig file."""
     key = (str(rig_path(f"hand_{side}")), side)
     if key not in _ANNY_HANDS:
-        _ANNY_HANDS[key] = anny_hand_from_rig(load_rig(f"hand_{side}"), side)
+        rig = load_rig(f"hand_{side}")
+        if side == "right":
+            _ANNY_HANDS[key] = anny_hand_from_rig(rig, side)
+        else:
+            right = _load_anny_hand("right")
+            pca = mirror_pose(right.pca_components), mirror_pose(right.pca_mean)
+            _ANNY_HANDS[key] = anny_hand_from_rig(rig, side, pca)
     return _ANNY_HANDS[key]
 
 
@@ -198,8 +204,16 @@ def dense_weights(indices: np.ndarray, values: np.ndarray, count: int) -> np.nda
     return dense
 
 
-def anny_hand_from_rig(rig: dict[str, np.ndarray], side: str) -> HandModel:
-    """The built-in hand from an exported Anny hand rig (see ``anny_export``)."""
+def anny_hand_from_rig(
+    rig: dict[str, np.ndarray], side: str, pca: tuple[np.ndarray, np.ndarray] | None = None
+) -> HandModel:
+    """The built-in hand from an exported Anny hand rig (see ``anny_export``).
+
+    ``pca`` (components, mean) defaults, for the right hand, to :func:`synthetic_grasp_pca` of its
+    rest joints; the left hand must be given the mirror of the right's, so that PCA commutes with
+    mirroring exactly (an SVD of the mirrored poses would pick another basis of the directions
+    the grasps do not span).
+    """
     labels = [str(label) for label in rig["bone_labels"]]
     joint_of = anny_bone_to_mano_joint(labels, rig["bone_parents"])
     names = [label.rsplit(".", 1)[0] for label in labels]
@@ -219,7 +233,9 @@ def anny_hand_from_rig(rig: dict[str, np.ndarray], side: str) -> HandModel:
     )
     tips = fingertip_vertices(mesh.template, mesh.rest_joints, mesh.weights)
     flexion = flexion_axes(mesh.rest_joints, side)
-    components, mean = synthetic_grasp_pca(mesh.rest_joints, side)
+    if pca is None and side == "left":
+        raise ValueError("the left hand's PCA basis is the mirror of the right hand's: pass it")
+    components, mean = pca if pca is not None else synthetic_grasp_pca(mesh.rest_joints)
     return HandModel(
         side=side,
         name="anny-hand",
@@ -329,20 +345,15 @@ def synthetic_grasp_poses(joints: np.ndarray, rng: np.random.Generator, count: i
     return rotvecs[:, 1:].reshape(count, 45)
 
 
-def synthetic_grasp_pca(joints: np.ndarray, side: str) -> tuple[np.ndarray, np.ndarray]:
+def synthetic_grasp_pca(joints: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """PCA basis (45, 45) (rows by decreasing variance) and mean (45,) of synthetic grasp poses.
 
-    The poses come from :func:`synthetic_grasp_poses` with a fixed seed, built on the right hand
-    (the left hand's joints are mirrored first and its basis is the mirror of the result), so the
-    basis is deterministic and ``pose_to_pca`` commutes with :func:`mirror_pose`. Each row's sign
-    makes its largest entry positive.
+    The poses are :func:`synthetic_grasp_poses` of the right hand with rest joints ``joints``,
+    with a fixed seed, so the basis is deterministic. Each row's sign makes its largest entry
+    positive. The grasps span fewer than 45 dimensions: the last rows complete the basis.
     """
-    right_joints = mirror_points(joints) if side == "left" else joints
-    poses = synthetic_grasp_poses(right_joints, np.random.default_rng(_PCA_SEED), _PCA_SAMPLES)
+    poses = synthetic_grasp_poses(joints, np.random.default_rng(_PCA_SEED), _PCA_SAMPLES)
     mean = poses.mean(axis=0)
     _, _, components = np.linalg.svd(poses - mean, full_matrices=True)
     signs = np.sign(components[np.arange(45), np.abs(components).argmax(axis=1)])
-    components = components * signs[:, None]
-    if side == "left":
-        return mirror_pose(components), mirror_pose(mean)
-    return components, mean
+    return components * signs[:, None], mean

@@ -43,6 +43,15 @@ def apply_transform(transform: np.ndarray, points: np.ndarray) -> np.ndarray:
     return points @ transform[:3, :3].T + transform[:3, 3]
 
 
+def rigid_alignment(source: np.ndarray, target: np.ndarray) -> np.ndarray:
+    """The (4, 4) rigid transform (no scale) best mapping (N, 3) ``source`` onto ``target`` (Kabsch)."""
+    source_mean, target_mean = source.mean(axis=0), target.mean(axis=0)
+    u, _, vt = np.linalg.svd((source - source_mean).T @ (target - target_mean))
+    fix = np.diag([1.0, 1.0, np.sign(np.linalg.det(vt.T @ u.T))])
+    rotation = vt.T @ fix @ u.T
+    return rigid_transform(rotation, target_mean - rotation @ source_mean)
+
+
 def check_parents(parents: np.ndarray) -> np.ndarray:
     """The parent array as int64, after checking it is a tree in topological order (root first)."""
     parents = np.asarray(parents, dtype=np.int64)
