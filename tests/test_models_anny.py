@@ -48,7 +48,7 @@ ANNY_SCRIPT = textwrap.dedent(
     import sys, numpy as np, torch
     from scipy.spatial.transform import Rotation
     from obman_gen.models.anny_export import build_anny_model, SHAPE_PHENOTYPES
-    from obman_gen.models.hand import ANNY_BONE_TO_MANO, ANNY_WRIST_BONE
+    from obman_gen.models.hand import ANNY_BONE_TO_MANO
     data = np.load(sys.argv[1])
     model = build_anny_model(sys.argv[2])
     names = [label.rsplit(".", 1)[0] for label in model.bone_labels]

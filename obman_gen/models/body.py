@@ -23,7 +23,8 @@ right hip, spine1, left knee, right knee, spine2, left ankle, right ankle, spine
 foot, neck, left collar, right collar, head, left shoulder, right shoulder, left elbow, right elbow,
 each part being the vertices whose largest skinning weight is on that joint), 21/22 left/right
 palm (wrist and metacarpals; for Anny also the skin before each finger's first joint, see
-:func:`_palm_before_knuckles`), 23/24 left/right fingers. Anny bones are mapped onto those parts by
+:func:`_palm_before_knuckles`), 23/24 left/right fingers; for Anny only vertices of the hand
+topology get a hand label (the few other vertices skinned mostly to the wrist are forearm). Anny bones are mapped onto those parts by
 the tables ``_ANNY_SIDED_PARTS`` / ``_ANNY_CENTRAL_PARTS`` (:func:`anny_bone_part`).
 """
 
@@ -50,6 +51,7 @@ from obman_gen.models.kinematics import (
     rigid_alignment,
     rigid_transform,
 )
+from obman_gen.models.official_files import SMPL_FAMILY_KEYS, read_model_file, smpl_family_mesh
 from obman_gen.models.rig_cache import load_rig, rig_path
 
 PALM_LABEL = {"left": 21, "right": 22}
@@ -206,6 +208,10 @@ def anny_body_from_rigs(rig: dict, hand_rigs: dict) -> BodyModel:
         base = hand_rigs[side]["base_mesh_vertex_indices"]
         hand_vertex_ids[side] = np.array([body_index[int(b)] for b in base])
         _palm_before_knuckles(part_labels, rig["template"], rig["bone_heads"], weights, side, hand_joints[side])
+        outside = np.ones(len(part_labels), dtype=bool)
+        outside[hand_vertex_ids[side]] = False
+        forearm = outside & np.isin(part_labels, (PALM_LABEL[side], FINGERS_LABEL[side]))
+        part_labels[forearm] = SMPL_PART_NAMES.index(f"{side}_elbow") + 1
     body_joints = np.array([b for b in range(len(labels)) if b not in hand_bones])
     mesh = SkinnedMesh(
         template=rig["template"],
@@ -243,8 +249,6 @@ def _palm_before_knuckles(labels, verts, joints, weights, side, finger_joints) -
 
 def smplh_body(path: Path) -> BodyModel:
     """SMPL+H from SMPLH_female/male.pkl (restricted unpickling) or an AMASS-style model.npz."""
-    from obman_gen.models.official_files import SMPL_FAMILY_KEYS, read_model_file, smpl_family_mesh
-
     data = read_model_file(path, SMPL_FAMILY_KEYS)
     mesh = smpl_family_mesh(data, path, num_joints=52)
     joint_part = np.concatenate(

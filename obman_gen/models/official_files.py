@@ -18,6 +18,8 @@ import numpy as np
 import scipy.sparse
 
 from obman_gen.errors import ObmanError
+from obman_gen.models.hand import MANO_PARENTS, HandModel, flexion_axes
+from obman_gen.models.kinematics import SkinnedMesh, check_parents
 
 
 class _Recorded:
@@ -130,10 +132,8 @@ def read_model_file(path: Path, keys: tuple[str, ...]) -> dict:
 SMPL_FAMILY_KEYS = ("v_template", "shapedirs", "posedirs", "J_regressor", "weights", "kintree_table", "f")
 
 
-def smpl_family_mesh(data: dict, path: Path, num_joints: int):
+def smpl_family_mesh(data: dict, path: Path, num_joints: int) -> SkinnedMesh:
     """A :class:`SkinnedMesh` from the ``SMPL_FAMILY_KEYS`` arrays of a file with ``num_joints`` joints."""
-    from obman_gen.models.kinematics import SkinnedMesh, check_parents
-
     regressor = data["J_regressor"]
     regressor = regressor.toarray() if scipy.sparse.issparse(regressor) else np.asarray(regressor)
     template = np.asarray(data["v_template"], dtype=np.float64)
@@ -161,10 +161,8 @@ MANO_FILES = {"right": "MANO_RIGHT.pkl", "left": "MANO_LEFT.pkl"}
 MANO_TIP_VERTEX_IDS = np.array([745, 317, 444, 556, 673])
 
 
-def load_mano_hand(mano_dir: Path, side: str):
+def load_mano_hand(mano_dir: Path, side: str) -> HandModel:
     """The MANO hand of ``side`` from ``mano_dir/MANO_RIGHT.pkl`` or ``MANO_LEFT.pkl``."""
-    from obman_gen.models.hand import HandModel, MANO_PARENTS, flexion_axes
-
     path = Path(mano_dir) / MANO_FILES[side]
     data = read_model_file(path, SMPL_FAMILY_KEYS + ("hands_components", "hands_mean"))
     mesh = smpl_family_mesh(data, path, num_joints=16)

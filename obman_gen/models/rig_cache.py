@@ -63,6 +63,7 @@ def ensure_rigs(*names: str) -> dict[str, Path]:
     paths = {name: rig_path(name) for name in names}
     missing = [name for name, path in paths.items() if not path.exists()]
     if missing:
+        print(f"obman-gen: exporting the Anny rigs {missing} into {rig_dir()} (once; about a minute)", file=sys.stderr)
         run_export(missing, rig_dir())
     return paths
 
