@@ -179,6 +179,22 @@ class RigidHand:
         T[:, 3, 3] = 1.0
         return T
 
+    def chain_forward(self, c: int, global_R: np.ndarray, trans: np.ndarray, q: np.ndarray) -> np.ndarray:
+        """(3, 4, 4) transforms of chain ``c``'s three parts only (same values as :meth:`forward`)."""
+        qc = np.asarray(q, float)[4 * c: 4 * c + 4]
+        K, K2 = self._K[4 * c: 4 * c + 4], self._K2[4 * c: 4 * c + 4]
+        Rd = np.eye(3) + np.sin(qc)[:, None, None] * K + (1.0 - np.cos(qc))[:, None, None] * K2
+        local = (Rd[0] @ Rd[1], Rd[2], Rd[3])
+        rot, pos = np.asarray(global_R, float), self.rest_joints[0]
+        out = np.zeros((3, 4, 4))
+        out[:, 3, 3] = 1.0
+        for k, j in enumerate(CHAIN_JOINTS[c]):
+            pos = rot @ self._bone_offsets[j] + pos
+            rot = rot @ local[k]
+            out[k, :3, :3] = rot
+            out[k, :3, 3] = pos - rot @ self.rest_joints[j] + trans
+        return out
+
     def mano_pose(self, global_R: np.ndarray, q: np.ndarray) -> np.ndarray:
         """(48,) MANO pose: global axis-angle then 15 joint axis-angles in MANO joint order."""
         R = self.joint_rotations(q)

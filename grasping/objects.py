@@ -29,6 +29,8 @@ class GraspObject:
         count = int(np.clip(mesh.area / sample_spacing ** 2, 2000, 200_000))
         self.samples, self.sample_normals = self._surface_samples(count)
         self.tree = cKDTree(self.samples)
+        # bound on the distance from any surface point to its nearest sample (for lower bounds)
+        self.sample_gap = 4.0 * float(np.sqrt(mesh.area / count))
 
     def _surface_samples(self, count: int) -> tuple[np.ndarray, np.ndarray]:
         """Area-weighted points with their face normals (fixed seed: part of the object, not a draw)."""

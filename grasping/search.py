@@ -47,7 +47,8 @@ class SearchParams:
     candidates: int = 64
     anneal_steps: int = 60
     refine: int = 0                 # candidates annealed; 0 = 2 * keep
-    close_step_deg: float = 4.0
+    close_step_deg: float = 4.0     # closing step of a chain's DOF ...
+    close_step_mm: float = 4.0      # ... and at most this travel of its farthest point (thin objects)
     anneal_rot_deg: float = 6.0
     anneal_shift_mm: float = 4.0
     anneal_dof_deg: float = 6.0
@@ -122,8 +123,19 @@ class GraspSearch:
         objs = self.hand.fcl_objects
         return any(fcl.collide(objs[j], objs[k], self._creq, fcl.CollisionResult()) for k in self.pairs_of[j])
 
-    def _hand_min_distance(self) -> float:
-        return min(fcl.distance(o, self.obj.fcl_object, self._dreq, fcl.DistanceResult()) for o in self.hand.fcl_objects)
+    def _hand_min_distance(self, T: np.ndarray) -> float:
+        """Distance from the hand (parts set to ``T``) to the object. Parts are visited by a lower bound
+        on their distance (nearest surface sample minus the sample gap minus the part's bounding
+        radius) and skipped once the bound exceeds the best distance so far."""
+        centres = np.einsum("jab,jb->ja", T[:, :3, :3], self.hand.part_centres) + T[:, :3, 3]
+        gap, _ = self.obj.tree.query(centres)
+        bound = gap - self.obj.sample_gap - self.hand.part_radii
+        best = np.inf
+        for j in np.argsort(bound):
+            if bound[j] >= best:
+                break
+            best = min(best, fcl.distance(self.hand.fcl_objects[j], self.obj.fcl_object, self._dreq, fcl.DistanceResult()))
+        return best
 
     # ---- candidates ---------------------------------------------------------------------------
     def preshape(self, rng: np.random.Generator) -> np.ndarray:
@@ -181,8 +193,9 @@ class GraspSearch:
             return None
         travel_max = 4.0 * self.obj.max_radius + 0.2
         travel = 0.0
+        T = self.hand.forward(state.R, trans, state.q)
         for _ in range(60):
-            d = self._hand_min_distance()
+            d = self._hand_min_distance(T)
             if d <= 0.5 * self.contact_m:
                 return trans
             move = d - 0.25 * self.contact_m
@@ -190,27 +203,36 @@ class GraspSearch:
             if travel > travel_max:
                 return None
             trans = trans + a * move
-            self.hand.set_part_transforms(self.hand.forward(state.R, trans, state.q))
-        return trans if self._hand_min_distance() < self.contact_m else None
+            T = self.hand.forward(state.R, trans, state.q)
+            self.hand.set_part_transforms(T)
+        return trans if self._hand_min_distance(T) < self.contact_m else None
 
     def close(self, R: np.ndarray, trans: np.ndarray, q: np.ndarray) -> np.ndarray:
-        """Flex each chain until its links touch (see the module docstring); returns the final DOF."""
+        """Flex each chain until its links touch (see the module docstring); returns the final DOF.
+        The hand's FCL parts must be set to (R, trans, q) on entry; they are left at the result."""
         q = q.copy()
-        step = math.radians(self.p.close_step_deg)
         hand = self.hand
         for c in CLOSE_ORDER:
             joints = CHAIN_JOINTS[c]
             dofs = slice(4 * c, 4 * c + 4)
             active = 1
+
+            def place(qq, moving):
+                T = hand.chain_forward(c, R, trans, qq)
+                for j in moving:
+                    k = joints.index(j)
+                    hand.fcl_objects[j].setTransform(fcl.Transform(T[k, :3, :3], T[k, :3, 3]))
+
             while active <= 3:
+                moving = joints[active - 1:]
+                # at most ``max_step_mm`` of travel for the farthest point of the moving links
+                step = min(math.radians(self.p.close_step_deg), self.p.close_step_mm * 1e-3 / hand.lever[moving[0]])
                 dq = np.zeros(20)
                 dq[dofs][active:] = step * self.speeds[active:]
                 q_new = np.clip(q + dq, self.lo, self.hi)
                 if np.allclose(q_new, q):
                     break
-                moving = joints[active - 1:]
-                T = hand.forward(R, trans, q_new)
-                hand.set_part_transforms(T, moving)
+                place(q_new, moving)
                 hit = self._first_hit(moving)
                 if hit is None:
                     q = q_new
@@ -219,14 +241,14 @@ class GraspSearch:
                 travel = step * hand.lever[moving[0]]
                 for _ in range(max(1, math.ceil(math.log2(max(travel / (0.5 * self.contact_m), 1.0))))):
                     mid = 0.5 * (lo + hi)
-                    hand.set_part_transforms(hand.forward(R, trans, q + mid * (q_new - q)), moving)
+                    place(q + mid * (q_new - q), moving)
                     h = self._first_hit(moving)
                     if h is None:
                         lo = mid
                     else:
                         hi, hit = mid, h
                 q = q + lo * (q_new - q)
-                hand.set_part_transforms(hand.forward(R, trans, q), moving)
+                place(q, moving)
                 active = joints.index(hit) + 2
         return q
 
@@ -241,6 +263,7 @@ class GraspSearch:
         trans = self.approach(state)
         if trans is None:
             return None
+        self.hand.set_part_transforms(self.hand.forward(state.R, trans, state.q))
         q = self.close(state.R, trans, state.q)
         T = self.hand.forward(state.R, trans, q)
         self.hand.set_part_transforms(T)

@@ -1,0 +1,125 @@
+"""The grasp stage: search grasps for every object of a processed catalog and write the files.
+
+One JSON per object in ObMan's wrapper (see :mod:`grasping.io`), ``<out>/<class_id>_<id>.json``, and
+beside it ``<class_id>_<id>.stats.json``: the cache key, timings and one row per evaluated hand pose.
+A file is rebuilt only when its inputs change (catalog entry, mesh bytes, hand arrays, grasp keys,
+seed, stage version), so a rerun is instant. One object failing never stops the batch: its error
+is recorded in ``<out>/grasp_errors.json`` and in the summary.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from dataclasses import asdict
+from pathlib import Path
+
+import numpy as np
+import trimesh
+
+from grasping import GraspObject, GraspSearch, RigidHand, SearchParams
+from grasping.io import grasp_record, write_json_atomic, write_object_grasps
+from obman_gen.errors import ObmanError
+from obman_gen.seeds import stage_rng
+
+STAGE_VERSION = 1
+PCA_COMPONENTS = 6  # pre-shapes use the hand's first PCA components (see rigid_hand_of)
+
+
+def rigid_hand_of(hand_model, side: str) -> tuple[RigidHand, tuple | None]:
+    """The rigid-part hand of a ``HandModel`` at its rest pose, and its pose PCA for pre-shapes."""
+    rest = hand_model.forward(np.zeros(48))
+    hand = RigidHand.from_skinning(rest.verts, hand_model.faces, hand_model.joint_weights, rest.joints,
+                                   hand_model.tip_vertex_ids, side=side, parents=hand_model.parents)
+    comps = getattr(hand_model, "pca_components", None)
+    pca = None
+    if comps is not None:
+        pca = (np.asarray(comps, float)[:PCA_COMPONENTS], np.asarray(hand_model.pca_mean, float))
+    return hand, pca
+
+
+def _digest(*parts) -> str:
+    h = hashlib.sha256()
+    for p in parts:
+        h.update(p if isinstance(p, bytes) else json.dumps(p, sort_keys=True, default=str).encode())
+        h.update(b"\x1f")
+    return h.hexdigest()
+
+
+def _hand_digest(hand: RigidHand, pca) -> str:
+    arrays = [hand.rest_verts, hand.faces, hand.joint_weights, hand.rest_joints, hand.limits]
+    if pca is not None:
+        arrays += list(pca)
+    return _digest(hand.side, *[np.ascontiguousarray(a).tobytes() for a in arrays])
+
+
+def object_seed(seed: int, object_id: str) -> int:
+    """The 63-bit seed of one object's search (recorded in each grasp as ``seed``)."""
+    return int(stage_rng(seed, "grasp", object_id).integers(0, 2 ** 63 - 1))
+
+
+def _mesh_path(entry: dict, catalog_dir: Path | None) -> Path:
+    path = Path(entry["watertight_path"])
+    if not path.is_absolute() and catalog_dir is not None:
+        path = catalog_dir / path
+    return path
+
+
+def grasp_one(entry: dict, hand: RigidHand, pca, params: SearchParams, seed: int, out_dir: Path,
+              catalog_dir: Path | None = None) -> dict:
+    """Search one catalog object; returns its summary row (``cached`` True when nothing was redone)."""
+    name = f"{entry['class_id']}_{entry['id']}"
+    out_path, stats_path = out_dir / f"{name}.json", out_dir / f"{name}.stats.json"
+    mesh_path = _mesh_path(entry, catalog_dir)
+    if not mesh_path.is_file():
+        raise ObmanError(f"object {entry['id']}: watertight mesh {mesh_path} not found; rebuild the objects catalog")
+    key = _digest(STAGE_VERSION, entry, hashlib.sha256(mesh_path.read_bytes()).hexdigest(), _hand_digest(hand, pca),
+                  asdict(params), int(seed))
+    if out_path.is_file() and stats_path.is_file():
+        stats = json.loads(stats_path.read_text())
+        if stats.get("key") == key:
+            return {**stats["summary"], "cached": True}
+    mesh = trimesh.load(mesh_path, force="mesh")
+    if not mesh.is_watertight:
+        raise ObmanError(f"object {entry['id']}: {mesh_path} is not a closed mesh; rebuild the objects catalog")
+    obj = GraspObject(mesh, com=entry.get("com"), max_radius=entry.get("max_radius_m"))
+    obj_seed = object_seed(seed, entry["id"])
+    result = GraspSearch(hand, obj, params, pca=pca).run(obj_seed)
+    records = [grasp_record(g, hand, hand.side, obj_seed) for g in result.grasps]
+    write_object_grasps(out_path, entry["class_id"], entry["id"], entry.get("scale", 1.0), records)
+    rows = result.evaluated
+    summary = {"object_id": entry["id"], "class_id": entry["class_id"], "kept": len(records),
+               "force_closure_kept": sum(r["epsilon"] > 0 for r in records), "evaluated": len(rows),
+               "seconds": round(result.seconds, 3),
+               "evaluated_per_second": round(len(rows) / max(result.seconds, 1e-9), 2),
+               "valid_share": round(sum(bool(r.get("valid")) for r in rows) / max(1, len(rows)), 4)}
+    write_json_atomic(stats_path, {"key": key, "summary": summary, "evaluated": rows})
+    return {**summary, "cached": False}
+
+
+def build_grasps(catalog_entries, hand_model, cfg, seed: int, out_dir, progress: bool = True,
+                 catalog_dir=None) -> dict:
+    """Grasp files for every ``status == 'ok'`` catalog entry; returns a summary with per-object rows
+    and the errors (object id -> message). ``cfg`` is the recipe's GraspConfig (fields by name)."""
+    from tqdm import tqdm
+
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    params = SearchParams.from_config(cfg)
+    hand, pca = rigid_hand_of(hand_model, getattr(cfg, "side", "right"))
+    entries = [e for e in catalog_entries if e.get("status", "ok") == "ok"]
+    rows, errors = [], {}
+    for entry in tqdm(entries, desc="grasps", unit="object", disable=not progress):
+        try:
+            rows.append(grasp_one(entry, hand, pca, params, seed, out_dir,
+                                  Path(catalog_dir) if catalog_dir else None))
+        except Exception as exc:  # one bad object never stops the batch; its error is recorded
+            errors[str(entry.get("id"))] = f"{type(exc).__name__}: {exc}"
+    write_json_atomic(out_dir / "grasp_errors.json", errors)
+    done = [r for r in rows if r["kept"] >= params.keep]
+    summary = {"objects": len(entries), "with_all_grasps": len(done), "cached": sum(r["cached"] for r in rows),
+               "failed": len(errors), "rows": rows, "errors": errors}
+    if progress:
+        print(f"grasps: {len(entries)} objects, {len(done)} with {params.keep} grasps, "
+              f"{summary['cached']} cached, {len(errors)} failed")
+    return summary

@@ -1,0 +1,89 @@
+"""Grasp search on a synthetic box hand and a capsule: contacts, penetration, determinism."""
+
+import math
+
+import fcl
+import numpy as np
+import pytest
+import trimesh
+
+from grasping import GraspObject, GraspSearch, RigidHand, SearchParams
+from grasping.io import grasp_record
+from grasping.synthetic import box_hand
+
+PARAMS = SearchParams(keep=2, candidates=10, anneal_steps=3, refine=1)
+
+
+@pytest.fixture(scope="module")
+def hand():
+    return RigidHand.from_skinning(**box_hand())
+
+
+@pytest.fixture(scope="module")
+def capsule():
+    return trimesh.creation.capsule(height=0.12, radius=0.02)
+
+
+@pytest.fixture(scope="module")
+def result(hand, capsule):
+    return GraspSearch(hand, GraspObject(capsule), PARAMS).run(seed=7)
+
+
+def test_finds_force_closure_grasps_sorted_by_score(result):
+    assert len(result.grasps) == 2
+    assert all(g.epsilon > 0 and g.valid for g in result.grasps)
+    assert result.grasps[0].G >= result.grasps[1].G
+    assert len(result.evaluated) == PARAMS.candidates + PARAMS.refine * PARAMS.anneal_steps
+
+
+def test_score_follows_obman_formula(result):
+    for g in result.grasps:
+        parts = {c.part for c in g.contacts}
+        assert g.n_parts == len(parts) and g.palm_contact == (0 in parts)
+        gamma = 3.0 if g.palm_contact else 1.0
+        assert g.G == pytest.approx(gamma * math.sqrt(len(parts)) * math.hypot(g.epsilon, g.volume))
+
+
+def test_kept_grasps_do_not_penetrate_and_contacts_lie_on_the_surface(hand, capsule, result):
+    for g in result.grasps:
+        verts = hand.skin(hand.forward(g.R, g.trans, g.q))
+        depth = trimesh.proximity.signed_distance(capsule, verts)  # trimesh: positive inside
+        assert depth.max() <= 2e-3
+        assert g.max_penetration_m == pytest.approx(max(0.0, depth.max()), abs=1e-6)
+        pts = np.array([c.point for c in g.contacts])
+        normals = np.array([c.normal for c in g.contacts])
+        _, dist, _ = trimesh.proximity.closest_point(capsule, pts)
+        assert dist.max() < 5e-4
+        assert capsule.contains(pts + 2e-3 * normals).all()       # inward normals
+        assert not capsule.contains(pts - 2e-3 * normals).any()
+
+
+def test_approach_stops_within_the_contact_threshold(hand, capsule):
+    search = GraspSearch(hand, GraspObject(capsule), PARAMS)
+    stops = 0
+    for c in range(6):
+        state = search.initial_state(np.random.default_rng([1, c]))
+        trans = search.approach(state)
+        if trans is None:
+            continue
+        stops += 1
+        hand.set_part_transforms(hand.forward(state.R, trans, state.q))
+        obj = search.obj.fcl_object
+        d = min(fcl.distance(o, obj, fcl.DistanceRequest(), fcl.DistanceResult()) for o in hand.fcl_objects)
+        assert 0.0 < d <= PARAMS.contact_mm * 1e-3
+    assert stops >= 3
+
+
+def test_same_seed_same_grasps(hand, capsule, result):
+    again = GraspSearch(hand, GraspObject(capsule), PARAMS).run(seed=7)
+    first = [grasp_record(g, hand, "right", 7) for g in result.grasps]
+    assert [grasp_record(g, hand, "right", 7) for g in again.grasps] == first
+    other = GraspSearch(hand, GraspObject(capsule), PARAMS).run(seed=8)
+    assert [grasp_record(g, hand, "right", 8)["mano_pose"] for g in other.grasps] != [r["mano_pose"] for r in first]
+
+
+def test_rejects_open_meshes():
+    box = trimesh.creation.box((0.05, 0.05, 0.05))
+    box.update_faces(np.arange(len(box.faces)) > 0)
+    with pytest.raises(ValueError, match="watertight"):
+        GraspObject(box)

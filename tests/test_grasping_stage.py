@@ -1,0 +1,57 @@
+"""The grasp stage glue: catalog in, one JSON per object, cache, errors recorded per object."""
+
+import json
+from types import SimpleNamespace
+
+import numpy as np
+import trimesh
+
+from grasping import RigidHand
+from grasping.io import GRASP_FIELDS
+from grasping.synthetic import box_hand
+from obman_gen.grasps import build_grasps
+
+CFG = SimpleNamespace(keep=1, mu=0.4, contact_mm=0.2, merge_mm=3.0, max_penetration_mm=2.0, max_distal_flex_deg=94.0,
+                      palm_gamma=3.0, candidates=6, anneal_steps=2, side="right")
+
+
+class BoxHandModel:
+    """The synthetic box hand behind the HandModel interface the stage uses."""
+
+    def __init__(self):
+        a = box_hand()
+        self._a = a
+        self.faces, self.joint_weights, self.parents = a["faces"], a["joint_weights"], np.array(a["parents"])
+        self.tip_vertex_ids = np.array(a["tip_ids"])
+        self.pca_components, self.pca_mean = None, None
+
+    def forward(self, pose48):
+        hand = RigidHand.from_skinning(**self._a)
+        T = hand.forward(np.eye(3), np.zeros(3), np.zeros(20))
+        return SimpleNamespace(verts=hand.skin(T), joints=self._a["rest_joints"])
+
+
+def test_build_grasps_writes_caches_and_records_errors(tmp_path):
+    mesh_path = tmp_path / "cap.obj"
+    trimesh.creation.capsule(height=0.1, radius=0.02).export(mesh_path)
+    entries = [
+        {"id": "cap1", "class_id": "02876657", "split": "train", "watertight_path": str(mesh_path),
+         "com": [0, 0, 0], "max_radius_m": 0.07, "status": "ok"},
+        {"id": "gone", "class_id": "02876657", "split": "train", "watertight_path": str(tmp_path / "missing.obj"),
+         "com": [0, 0, 0], "max_radius_m": 0.07, "status": "ok"},
+        {"id": "bad", "class_id": "02876657", "split": "train", "watertight_path": "x", "status": "rejected"},
+    ]
+    out = tmp_path / "grasps"
+    summary = build_grasps(entries, BoxHandModel(), CFG, 5, out, progress=False)
+    assert summary["objects"] == 2 and summary["failed"] == 1 and "gone" in summary["errors"]
+    data = json.loads((out / "02876657_cap1.json").read_text())
+    assert data["object_id"] == "cap1" and len(data["grasps"]) == 1
+    assert tuple(data["grasps"][0]) == GRASP_FIELDS
+    stats = json.loads((out / "02876657_cap1.stats.json").read_text())
+    assert len(stats["evaluated"]) == CFG.candidates + 2 * CFG.anneal_steps
+    assert json.loads((out / "grasp_errors.json").read_text()) == summary["errors"]
+    before = (out / "02876657_cap1.json").stat().st_mtime_ns
+    again = build_grasps(entries, BoxHandModel(), CFG, 5, out, progress=False)
+    assert again["cached"] == 1 and (out / "02876657_cap1.json").stat().st_mtime_ns == before
+    changed = build_grasps(entries, BoxHandModel(), CFG, 6, out, progress=False)  # another seed: recomputed
+    assert changed["cached"] == 0
