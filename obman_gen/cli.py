@@ -6,6 +6,7 @@ Commands stay thin: each calls one function of the module that owns the work.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import sys
 from pathlib import Path
@@ -99,7 +100,11 @@ def objects() -> None:
               help="Catalog folder (default: the stage cache).")
 def objects_build(recipe_path: str, overrides: tuple[str, ...], out: Path | None) -> None:
     """Build the watertight object catalog of a recipe (cached by inputs)."""
-    _later(3, "objects build")
+    from obman_gen.run.stages import build_objects
+
+    folder, entries = build_objects(load_recipe(recipe_path, _parse_set(overrides)), out)
+    ok = sum(e["status"] == "ok" for e in entries)
+    click.echo(f"catalog: {folder / 'catalog.jsonl'} ({ok} ok, {len(entries) - ok} rejected)")
 
 
 @main.command()
@@ -110,7 +115,18 @@ def objects_build(recipe_path: str, overrides: tuple[str, ...], out: Path | None
 @click.option("--out", type=click.Path(path_type=Path), required=True, help="Grasp folder.")
 def grasp(recipe_path: str, overrides: tuple[str, ...], objects_dir: Path | None, out: Path) -> None:
     """Search grasps for every object of the catalog and keep the best."""
-    _later(4, "grasp")
+    from obman_gen.run.stages import build_grasp_files, build_objects
+
+    r = load_recipe(recipe_path, _parse_set(overrides))
+    if objects_dir is None:
+        objects_dir, entries = build_objects(r)
+    else:
+        from obman_gen.objects.catalog import load_catalog
+
+        entries = [e if isinstance(e, dict) else dataclasses.asdict(e)
+                   for e in load_catalog(Path(objects_dir) / "catalog.jsonl")]
+    folder, summary = build_grasp_files(r, Path(objects_dir), entries, out)
+    click.echo(f"grasps: {folder}")
 
 
 @main.command()
@@ -120,7 +136,18 @@ def grasp(recipe_path: str, overrides: tuple[str, ...], objects_dir: Path | None
 @click.option("--index", type=int, required=True, help="Sample index within the split.")
 def scene(recipe_path: str, overrides: tuple[str, ...], split: str, index: int) -> None:
     """Print the SceneSpec of one sample as JSON (no rendering)."""
-    _later(5, "scene")
+    from obman_gen.run.stages import build_stages
+    from obman_gen.scene.sample import SceneSampler
+    from obman_gen.scene.spec import spec_to_json
+
+    r = load_recipe(recipe_path, _parse_set(overrides))
+    if not 0 <= index < r.split_size(split):
+        raise ObmanError(f"--index {index}: split '{split}' of {r.source} has indices 0..{r.split_size(split) - 1}")
+    sampler = SceneSampler(r, build_stages(r, progress=False))
+    spec, reason = sampler.draw(split, index)
+    if spec is None:
+        raise ObmanError(f"sample {split}/{index} is rejected before rendering ({reason})")
+    click.echo(spec_to_json(spec))
 
 
 @main.command()
@@ -134,7 +161,17 @@ def scene(recipe_path: str, overrides: tuple[str, ...], split: str, index: int) 
 def render(recipe_path: str, overrides: tuple[str, ...], out: Path, split: str | None, shard: str | None,
            workers: int, scheduler: str | None) -> None:
     """Build missing stage products, then render samples into an ObMan-format dataset."""
-    _later(7, "render")
+    from obman_gen.run.execute import render_dataset
+    from obman_gen.run.shards import parse_shard
+
+    r = load_recipe(recipe_path, _parse_set(overrides))
+    i, n = parse_shard(shard)
+    if workers < 1:
+        raise ObmanError(f"--workers {workers}: give 1 or more")
+    summary = render_dataset(r, out, [split] if split else None, i, n, workers, scheduler)
+    click.echo(f"{out}: {summary.line()}")
+    if summary.failed:
+        sys.exit(1)
 
 
 @main.command()

@@ -21,7 +21,7 @@ IMAGE_SUFFIXES = {".jpg", ".jpeg", ".png", ".bmp", ".webp"}
 # scikit-image's sample photos, by split (colour ones only, so that no split is greyscale-only).
 BUILTIN_PHOTOS = {
     "train": ("astronaut.png", "motorcycle_left.png", "motorcycle_right.png", "hubble_deep_field.jpg",
-              "retina.jpg", "color.png"),
+              "color.png"),
     "val": ("chelsea.png",),
     "test": ("coffee.png", "rocket.jpg"),
 }

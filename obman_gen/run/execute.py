@@ -1,0 +1,170 @@
+"""``obman-gen render``: build missing stage products, then render the owned samples, resumably.
+
+Work is a list of (split, index) pairs not yet published or rejected, cut into chunks. Chunks run
+in this process (``--workers 1``), on a Dask LocalCluster of single-threaded worker processes
+(``--workers N``), or on an existing Dask scheduler (``--scheduler ADDRESS``). A chunk that dies
+with its worker is resubmitted by Dask; since a sample is a function of the recipe and its seed,
+running it twice gives the same bytes.
+"""
+
+from __future__ import annotations
+
+import collections
+import hashlib
+import json
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from tqdm import tqdm
+
+from obman_gen import __version__
+from obman_gen.errors import ObmanError
+from obman_gen.recipe import Recipe
+from obman_gen.run.shards import chunks, shard_indices
+from obman_gen.run.store import atomic_write_json, check_same_recipe, check_writable, count_split, is_done
+from obman_gen.seeds import SPLITS
+
+CHUNK_SIZE = 4
+
+
+def recipe_fingerprint(recipe: Recipe) -> str:
+    """What makes two runs the same dataset: every key except the split sizes."""
+    d = recipe.to_dict()
+    d["dataset"] = {k: v for k, v in d["dataset"].items() if k not in SPLITS}
+    return hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()
+
+
+@dataclass
+class Summary:
+    written: int = 0
+    skipped: int = 0
+    rejected: collections.Counter = field(default_factory=collections.Counter)
+    failed: collections.Counter = field(default_factory=collections.Counter)
+    seconds: float = 0.0
+
+    def add(self, outcome: dict) -> None:
+        status = outcome["status"]
+        if status == "written":
+            self.written += 1
+        elif status == "rejected":
+            self.rejected[outcome["reason"].split(":")[0]] += 1
+        else:
+            self.failed[outcome["reason"]] += 1
+
+    def line(self) -> str:
+        def by(c):
+            return f" ({', '.join(f'{k}: {v}' for k, v in sorted(c.items()))})" if c else ""
+
+        return (f"written {self.written}, skipped {self.skipped} (already done), "
+                f"rejected {sum(self.rejected.values())}{by(self.rejected)}, "
+                f"failed {sum(self.failed.values())}{by(self.failed)}, {self.seconds:.1f} s")
+
+
+def todo(recipe: Recipe, out: Path, splits: list[str], shard: int, num_shards: int) -> tuple[list, int]:
+    """The (split, index) pairs this shard still owes, and how many it already finished."""
+    items, done = [], 0
+    for split in splits:
+        for index in shard_indices(recipe.split_size(split), shard, num_shards):
+            if is_done(out, split, index):
+                done += 1
+            else:
+                items.append((split, index))
+    return items, done
+
+
+def write_manifest(recipe: Recipe, out: Path, products) -> None:
+    """dataset.json: recipe, versions, seeds, counts, camera and label conventions (rewritten whole)."""
+    from obman_gen.scene.camera import CAM_EXTR, intrinsics
+
+    K = intrinsics(recipe.image.width, recipe.image.height, recipe.camera.focal_px)
+    atomic_write_json(out / "dataset.json", {
+        "name": recipe.dataset.name,
+        "generator": f"obman-gen {__version__}",
+        "versions": products.versions,
+        "recipe": recipe.to_dict(),
+        "recipe_source": recipe.source,
+        "recipe_fingerprint": recipe_fingerprint(recipe),
+        "seeds": {"recipe_seed": recipe.dataset.seed,
+                  "rule": "sample i of split s: obman_gen.seeds.sample_seed(recipe_seed, s, i), stored as meta['seed']"},
+        "counts": {s: count_split(out, s) for s in SPLITS},
+        "camera": {"K": K.tolist(), "cam_extr": CAM_EXTR.tolist(), "width": recipe.image.width,
+                   "height": recipe.image.height,
+                   "frame": "labels in the Blender camera frame: camera at the origin looking down -Z, +Y up, metres"},
+        "conventions": {
+            "segm_channels": "array (B, G, R) order = full, object hidden, object alone; PIL (R, G, B) reverses it",
+            "segm_values": {"background": 0, "body_parts": "1-20", "left_palm": 21, "right_palm": 22,
+                            "left_fingers": 23, "right_fingers": 24, "object": 100},
+            "depth_png": "per channel 1..255 over [near, far], 0 background; depth_min holds FAR, depth_max NEAR",
+            "depth_exr": "float32 planar depth in metres, channels full/hand/obj, 0 = background",
+            "keypoints": "wrist; thumb MCP, PIP, DIP, tip; index x4; middle x4; ring x4; pinky x4",
+        },
+        "hand": products.hand_info,
+    })
+
+
+def render_dataset(recipe: Recipe, out: Path, splits: list[str] | None = None, shard: int = 0,
+                   num_shards: int = 1, workers: int = 1, scheduler: str | None = None,
+                   progress: bool = True) -> Summary:
+    """Render every sample shard ``shard/num_shards`` owns that is not yet done; returns the summary."""
+    from obman_gen.run.stages import build_stages
+    from obman_gen.run.worker import run_chunk
+
+    t0 = time.perf_counter()
+    out = Path(out)
+    check_writable(out)
+    check_same_recipe(out, recipe_fingerprint(recipe))
+    splits = list(splits or SPLITS)
+    products = build_stages(recipe, progress=progress)
+    write_manifest(recipe, out, products)
+    items, done = todo(recipe, out, splits, shard, num_shards)
+    summary = Summary(skipped=done)
+    bar = tqdm(total=len(items), desc=f"render {recipe.dataset.name} shard {shard}/{num_shards}", unit="sample",
+               disable=not progress, dynamic_ncols=True)
+    work = chunks(items, CHUNK_SIZE)
+    try:
+        if scheduler is None and workers <= 1:
+            for chunk in work:
+                for outcome in run_chunk(recipe, products, str(out), chunk):
+                    summary.add(outcome)
+                    bar.update()
+        else:
+            for outcomes in _dask_map(recipe, products, out, work, workers, scheduler):
+                for outcome in outcomes:
+                    summary.add(outcome)
+                    bar.update()
+    finally:
+        bar.close()
+        write_manifest(recipe, out, products)
+    summary.seconds = time.perf_counter() - t0
+    return summary
+
+
+def _dask_map(recipe: Recipe, products, out: Path, work: list, workers: int, scheduler: str | None):
+    """Run chunks on Dask, yielding each chunk's outcomes as it finishes."""
+    import dask
+    from distributed import Client, LocalCluster, as_completed
+
+    from obman_gen.run.worker import run_chunk
+
+    # Workers start a Blender child process of their own, which daemonic processes may not do.
+    with dask.config.set({"distributed.worker.daemon": False}):
+        if scheduler:
+            try:
+                client = Client(scheduler, timeout="30s")
+            except OSError as e:
+                raise ObmanError(f"--scheduler {scheduler}: cannot reach a Dask scheduler there ({e})") from None
+            cluster = None
+        else:
+            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                   dashboard_address=None, silence_logs=40)
+            client = Client(cluster)
+        try:
+            futures = [client.submit(run_chunk, recipe, products, str(out), chunk, pure=False,
+                                     retries=2) for chunk in work]
+            for future in as_completed(futures):
+                yield future.result()
+        finally:
+            client.close()
+            if cluster is not None:
+                cluster.close()

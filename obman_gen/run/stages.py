@@ -1,0 +1,88 @@
+"""The stage products a render needs, built when missing and cached on disk keyed by their inputs.
+
+Objects live in ``<cache>/objects/<key>/`` and grasps in ``<cache>/grasps/<key>/``, where a key is
+a hash of exactly the recipe keys (and code version) the stage depends on; so a variant that shares
+its objects with an earlier run reuses them, and changing a grasp key rebuilds only the grasps.
+``<cache>`` is ``$OBMAN_GEN_CACHE`` or ``~/.cache/obman-gen``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import importlib.metadata
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+from obman_gen import __version__
+from obman_gen.models.rig_cache import cache_root
+from obman_gen.recipe import Recipe
+
+
+@dataclass(frozen=True)
+class Products:
+    """Where a recipe's stage products are (picklable: handed to every worker)."""
+    catalog_path: str
+    grasps_dir: str
+    versions: dict
+    hand_info: dict
+
+
+def _key(*parts) -> str:
+    text = json.dumps([__version__, *parts], sort_keys=True, default=str)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def objects_dir(recipe: Recipe) -> Path:
+    return cache_root() / "objects" / _key(dataclasses.asdict(recipe.objects), recipe.dataset.seed)
+
+
+def grasps_dir(recipe: Recipe) -> Path:
+    return cache_root() / "grasps" / _key(dataclasses.asdict(recipe.objects), recipe.dataset.seed,
+                                          dataclasses.asdict(recipe.grasp), dataclasses.asdict(recipe.hand))
+
+
+def versions() -> dict:
+    out = {"obman-gen": __version__}
+    for pkg in ("bpy", "numpy", "scipy", "trimesh", "manifold3d", "python-fcl", "anny"):
+        try:
+            out[pkg] = importlib.metadata.version(pkg)
+        except importlib.metadata.PackageNotFoundError:
+            out[pkg] = None
+    return out
+
+
+def build_objects(recipe: Recipe, out: Path | None = None, progress: bool = True) -> tuple[Path, list[dict]]:
+    """The processed object catalog (built where missing); returns its folder and its entries."""
+    from obman_gen.objects.catalog import build_catalog
+
+    folder = Path(out) if out is not None else objects_dir(recipe)
+    entries = build_catalog(recipe.objects, recipe.dataset.seed, folder, progress=progress)
+    return folder, [e if isinstance(e, dict) else dataclasses.asdict(e) for e in entries]
+
+
+def build_grasp_files(recipe: Recipe, catalog_dir: Path, entries: list[dict], out: Path | None = None,
+                      progress: bool = True) -> tuple[Path, dict]:
+    """Grasp files for every usable object (searched where missing); returns the folder and summary."""
+    from obman_gen.grasps import build_grasps
+    from obman_gen.models.hand import load_hand
+
+    folder = Path(out) if out is not None else grasps_dir(recipe)
+    hand = load_hand(recipe.hand.source, recipe.hand.side, recipe.hand.mano_dir or None)
+    summary = build_grasps(entries, hand, recipe.grasp, recipe.dataset.seed, folder, progress=progress,
+                           catalog_dir=catalog_dir)
+    return folder, summary
+
+
+def build_stages(recipe: Recipe, progress: bool = True) -> Products:
+    """Everything a render of ``recipe`` needs before Blender: rigs, objects, grasps."""
+    from obman_gen.models.hand import load_hand
+
+    hand = load_hand(recipe.hand.source, recipe.hand.side, recipe.hand.mano_dir or None)
+    catalog_dir, entries = build_objects(recipe, progress=progress)
+    grasps, _ = build_grasp_files(recipe, catalog_dir, entries, progress=progress)
+    hand_info = {"model": hand.name, "side": hand.side, "num_verts": int(hand.num_verts),
+                 "faces": hand.faces.tolist(), "tip_vertex_ids": hand.tip_vertex_ids.tolist()}
+    return Products(catalog_path=str(catalog_dir / "catalog.jsonl"), grasps_dir=str(grasps),
+                    versions=versions(), hand_info=hand_info)

@@ -1,0 +1,101 @@
+"""One worker process: draws, renders, checks and publishes samples, one chunk at a time.
+
+A worker keeps its models, stage products and Blender child process across chunks (they are
+cached per process, keyed by the recipe fingerprint). The Blender process is restarted every
+``render.recycle_every`` samples, to keep resident memory flat, and when it dies.
+"""
+
+from __future__ import annotations
+
+import time
+import traceback
+from pathlib import Path
+
+from obman_gen.errors import ObmanError
+from obman_gen.recipe import Recipe
+from obman_gen.run.stages import Products
+from obman_gen.run.store import record_rejection
+
+_CONTEXTS: dict[str, "WorkerContext"] = {}
+
+
+class WorkerContext:
+    def __init__(self, recipe: Recipe, products: Products):
+        from obman_gen.scene.sample import SceneSampler
+
+        self.recipe = recipe
+        self.sampler = SceneSampler(recipe, products)
+        self._renderer = None
+        self._rendered = 0
+
+    def renderer(self):
+        from obman_gen.render.scene import RenderSettings
+        from obman_gen.render.worker import RenderProcess
+
+        r = self.recipe.render
+        if self._renderer is not None and r.recycle_every and self._rendered >= r.recycle_every:
+            self.close_renderer()
+        if self._renderer is None:
+            settings = RenderSettings(samples=r.samples, adaptive_threshold=r.adaptive_threshold,
+                                      denoise=r.denoise, max_bounces=r.max_bounces,
+                                      threads=r.threads, seed=self.recipe.dataset.seed)
+            self._renderer = RenderProcess(settings)
+            self._rendered = 0
+        return self._renderer
+
+    def close_renderer(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+    def run(self, out: Path, split: str, index: int) -> dict:
+        """Make one sample: ``{"status": written|rejected|failed, "reason", "seconds"}``."""
+        from obman_gen.dataset.writer import write_sample
+        from obman_gen.render.keep import keep_reason
+
+        t0 = time.perf_counter()
+        sampler, f = self.sampler, self.recipe.filter
+        spec, reason = sampler.draw(split, index)
+        if spec is None:
+            record_rejection(out, split, index, reason, sampler.seed(split, index))
+            return {"status": "rejected", "reason": reason, "seconds": time.perf_counter() - t0}
+        posed = sampler.pose(spec)
+        result = self.renderer().render(sampler.render_scene(spec, posed))
+        self._rendered += 1
+        reason = keep_reason(result, side=spec.hand.side, min_hand_pixels=f.min_hand_pixels,
+                             min_obj_pixels=f.min_obj_pixels if spec.object else -1,
+                             min_obj_visibility=f.min_obj_visibility if spec.object else -1.0)
+        if reason:
+            record_rejection(out, split, index, reason, spec.seed)
+            return {"status": "rejected", "reason": reason, "seconds": time.perf_counter() - t0}
+        write_sample(out / split, index, result, sampler.meta(spec, posed), self.recipe.image.jpeg_quality)
+        return {"status": "written", "reason": "", "seconds": time.perf_counter() - t0}
+
+
+def context(recipe: Recipe, products: Products) -> WorkerContext:
+    from obman_gen.run.execute import recipe_fingerprint
+
+    key = recipe_fingerprint(recipe)
+    if key not in _CONTEXTS:
+        for old in _CONTEXTS.values():
+            old.close_renderer()
+        _CONTEXTS.clear()
+        _CONTEXTS[key] = WorkerContext(recipe, products)
+    return _CONTEXTS[key]
+
+
+def run_chunk(recipe: Recipe, products: Products, out: str, chunk: list[tuple[str, int]]) -> list[dict]:
+    """Make every sample of ``chunk``; one failing sample is reported and the others go on."""
+    ctx = context(recipe, products)
+    outcomes = []
+    for split, index in chunk:
+        try:
+            outcomes.append(ctx.run(Path(out), split, index))
+        except ObmanError:
+            raise  # a user-fixable problem (missing asset, disk full): stop and say so
+        except Exception as e:
+            if "render process" in str(e):
+                ctx.close_renderer()
+            outcomes.append({"status": "failed", "reason": f"{type(e).__name__}: {str(e).splitlines()[0][:200]}",
+                             "seconds": 0.0, "traceback": traceback.format_exc()})
+    return outcomes

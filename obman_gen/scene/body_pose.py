@@ -1,0 +1,191 @@
+"""Body poses for a grasping hand: a procedural sampler for the built-in body, or a motion file.
+
+Procedural poses (built-in Anny body; axis-angle in the rest pose's axes, Anny's frame: +z up,
+-y forward, the right side at -x). One of three styles is drawn: standing, leaning (spine bent
+forward and sideways) or seated (hips and knees flexed about 90 degrees). The grasping arm is
+raised in front of the body (shoulder flexion 20-95 degrees, abduction, elbow flexion 10-120
+degrees, forearm twist, wrist flexion and deviation within their usual ranges); the other arm
+hangs or swings. A draw whose grasping forearm and hand enter the torso (vertices inside the
+convex hull of the spine parts) is redrawn, from the same Generator.
+
+Motion files (``pose.source = "motion"``, body SMPL+H): ``pose.motion_path`` is a folder of AMASS-
+style ``.npz`` sequences (``poses`` (N, 156) or (N, 72), ``trans``); sorted by path, they are split
+by sequence as ObMan split SURREAL's: the first 4000/5338 train, the next 700/5338 test, the rest
+val. A frame is drawn uniformly from a sequence drawn uniformly.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial import ConvexHull
+from scipy.spatial.transform import Rotation
+
+from obman_gen.errors import ObmanError
+from obman_gen.models.body import load_body
+from obman_gen.models.hand import HandModel
+from obman_gen.recipe import Recipe
+from obman_gen.scene.spec import SceneSpec
+
+MAX_POSE_TRIES = 30
+ARM_IN_TORSO_MAX = 0.01  # fraction of forearm+hand vertices allowed inside the torso hull
+SIDE_SIGN = {"right": -1.0, "left": 1.0}  # x of the side in Anny's frame
+MOTION_SPLITS = {"train": (0.0, 4000 / 5338), "test": (4000 / 5338, 4700 / 5338), "val": (4700 / 5338, 1.0)}
+TORSO_PARTS = (1, 4, 7, 10)  # pelvis, spine1-3
+ARM_PARTS = {"right": (20, 22, 24), "left": (19, 21, 23)}  # elbow (forearm), palm, fingers
+
+
+@dataclass(frozen=True)
+class BodyDraw:
+    pose: np.ndarray  # the model's full pose (body + left + right)
+    shape: np.ndarray
+    source: str
+    hand_joints: np.ndarray  # (16, 3) the grasping hand's joints in MANO order, body world
+
+
+def _rotvec(axis, angle) -> np.ndarray:
+    return np.asarray(axis, float) * angle
+
+
+def _compose(*rotvecs) -> np.ndarray:
+    """Rotation vectors applied first to last, as one."""
+    r = Rotation.identity()
+    for v in rotvecs:
+        r = Rotation.from_rotvec(v) * r
+    return r.as_rotvec()
+
+
+class BodyPoser:
+    """Draws body poses holding the grasp, and poses the body in the camera frame."""
+
+    def __init__(self, recipe: Recipe, hand: HandModel):
+        self.recipe = recipe
+        self.side = recipe.hand.side
+        self.model = load_body(recipe.body.source, recipe.body.smplh_path or None)
+        self.name = self.model.name
+        self.hand = hand
+        layout = self.model.pose_layout
+        self._slot = {layout.joint_names[j]: k for k, j in enumerate(layout.body_joints)}
+        self._hand_idx = np.concatenate([[layout.wrist_joints[self.side]], layout.hand_joints[self.side]])
+        self.face_labels = self._face_labels()
+        # The built-in body contains the built-in hand's mesh (vertex for vertex): label what is rendered.
+        self.same_hand_topology = self.name == "anny-body" and hand.name == "anny-hand"
+        if recipe.pose.source == "motion":
+            self._sequences = sorted(Path(recipe.pose.motion_path).rglob("*.npz"))
+            if not self._sequences:
+                raise ObmanError(f"{recipe.pose.motion_path}: key 'pose.motion_path' holds no .npz motion sequences")
+        elif self.name != "anny-body":
+            raise ObmanError(f"{recipe.source}: the procedural pose sampler is for the built-in body; with "
+                             "body.source = \"smplh\" set pose.source = \"motion\" and pose.motion_path")
+        labels = self.model.part_labels
+        self._torso = np.flatnonzero(np.isin(labels, TORSO_PARTS))
+        self._arm = np.flatnonzero(np.isin(labels, ARM_PARTS[self.side]))
+
+    def _face_labels(self) -> np.ndarray:
+        """Per face: the label most of its vertices carry (the first vertex's on a three-way tie)."""
+        lab = self.model.part_labels[self.model.faces]
+        out = lab[:, 0].copy()
+        out[lab[:, 1] == lab[:, 2]] = lab[lab[:, 1] == lab[:, 2], 1]
+        return out
+
+    def shape(self, rng: np.random.Generator) -> np.ndarray:
+        n = self.model.mesh.num_shape
+        if self.recipe.body.shape == "mean":
+            return np.zeros(n)
+        return rng.normal(0.0, self.recipe.body.shape_std, n)
+
+    def draw(self, rng: np.random.Generator, split: str, fingers45: np.ndarray) -> BodyDraw:
+        shape = self.shape(rng)
+        other = np.zeros(45)
+        hands = {self.side: np.asarray(fingers45, float), ("left" if self.side == "right" else "right"): other}
+        for _ in range(MAX_POSE_TRIES):
+            if self.recipe.pose.source == "motion":
+                body, source = self._motion_pose(rng, split)
+            else:
+                body, source = self._procedural_pose(rng)
+            out = self.model.forward(body, hands["left"], hands["right"], shape)
+            if self.recipe.pose.source == "motion" or self._arm_outside_torso(out.verts):
+                return BodyDraw(pose=out.pose, shape=shape, source=source, hand_joints=out.joints[self._hand_idx])
+        raise ObmanError(f"{self.recipe.source}: no body pose without arm-torso overlap in {MAX_POSE_TRIES} draws")
+
+    def _arm_outside_torso(self, verts: np.ndarray) -> bool:
+        eq = ConvexHull(verts[self._torso]).equations  # outward normals n, offsets d: n.x + d <= 0 inside
+        inside = (verts[self._arm] @ eq[:, :3].T + eq[:, 3] <= 0).all(axis=1)
+        return inside.mean() <= ARM_IN_TORSO_MAX
+
+    def _procedural_pose(self, rng: np.random.Generator) -> tuple[np.ndarray, str]:
+        pose = np.zeros((len(self._slot), 3))
+        s = SIDE_SIGN[self.side]
+        o = -s  # the other side's sign
+        side_tag = {-1.0: "R", 1.0: "L"}
+
+        def set_(name, rotvec):
+            pose[self._slot[name]] = rotvec
+
+        X, Y, Z = np.eye(3)
+        style = ("standing", "leaning", "seated")[int(rng.choice(3, p=[0.45, 0.3, 0.25]))]
+        # Torso: forward bend (about -x turns +z towards -y), side bend, twist.
+        bend = {"standing": (0.0, 0.15), "leaning": (0.25, 0.6), "seated": (0.0, 0.25)}[style]
+        for name in ("spine04", "spine03", "spine02"):
+            set_(name, _compose(_rotvec(-X, rng.uniform(*bend) / 3), _rotvec(Y, rng.normal(0, 0.06)),
+                                _rotvec(Z, rng.normal(0, 0.12))))
+        set_("neck01", _compose(_rotvec(-X, rng.uniform(-0.1, 0.4)), _rotvec(Z, rng.normal(0, 0.3))))
+        # Legs.
+        for sign in (s, o):
+            t = side_tag[sign]
+            if style == "seated":
+                hip, knee = rng.uniform(1.3, 1.7), rng.uniform(1.2, 1.7)
+            else:
+                hip, knee = rng.uniform(-0.1, 0.35), rng.uniform(0.0, 0.4)
+            set_(f"upperleg01.{t}", _compose(_rotvec(-X, hip), _rotvec(Y, sign * rng.uniform(0.0, 0.2))))
+            set_(f"lowerleg01.{t}", _rotvec(X, knee))
+        # The grasping arm, raised in front.
+        t = side_tag[s]
+        flex, abduct = rng.uniform(0.35, 1.65), rng.uniform(-0.2, 0.6)
+        set_(f"upperarm01.{t}", _compose(_rotvec(-s * Y, abduct), _rotvec(-X, flex)))
+        set_(f"lowerarm01.{t}", _compose(_rotvec(Z, s * rng.uniform(-0.6, 0.6)), _rotvec(-X, rng.uniform(0.15, 2.1))))
+        set_(f"wrist.{t}", _compose(_rotvec(X, rng.uniform(-0.6, 0.6)), _rotvec(Y, rng.uniform(-0.3, 0.3)),
+                                    _rotvec(Z, rng.uniform(-0.8, 0.8))))
+        # The other arm hangs or swings.
+        t = side_tag[o]
+        set_(f"upperarm01.{t}", _compose(_rotvec(-o * Y, rng.uniform(-0.1, 0.5)), _rotvec(-X, rng.uniform(-0.4, 0.9))))
+        set_(f"lowerarm01.{t}", _rotvec(-X, rng.uniform(0.0, 1.2)))
+        return pose.ravel(), f"procedural:{style}"
+
+    def _motion_pose(self, rng: np.random.Generator, split: str) -> tuple[np.ndarray, str]:
+        lo, hi = MOTION_SPLITS[split]
+        n = len(self._sequences)
+        seqs = self._sequences[int(round(lo * n)):int(round(hi * n))]
+        if not seqs:
+            raise ObmanError(f"{self.recipe.pose.motion_path}: too few sequences to give split '{split}' any")
+        path = seqs[int(rng.integers(len(seqs)))]
+        try:
+            poses = np.load(path)["poses"]
+        except (OSError, KeyError, ValueError) as e:
+            raise ObmanError(f"{path}: not an AMASS-style motion npz with a 'poses' array ({e})") from None
+        frame = int(rng.integers(len(poses)))
+        size = self.model.pose_layout.body_size
+        body = np.zeros(size)
+        body[:min(size, poses.shape[1])] = poses[frame, :size]
+        body[:3] = 0.0  # the global rotation is drawn for the whole scene
+        return body, f"motion:{path.name}:{frame}"
+
+    # ------------------------------------------------------------------ geometry
+    def camera_verts(self, spec: SceneSpec) -> np.ndarray:
+        layout = self.model.pose_layout
+        pose = np.asarray(spec.body.pose)
+        b = layout.body_size
+        out = self.model.forward(pose[:b], pose[b:b + 45], pose[b + 45:], np.asarray(spec.body.shape))
+        T = np.asarray(spec.body.to_camera)
+        return out.verts @ T[:3, :3].T + T[:3, 3]
+
+    def render_mesh(self, spec: SceneSpec, verts: np.ndarray):
+        from obman_gen.render.scene import RenderMesh
+        from obman_gen.scene.textures import body_texture
+
+        uv = self.model.uv[self.model.uv_faces] if self.model.uv is not None else None
+        tex, face_uv = body_texture(spec.appearance, spec.seed, self.face_labels, uv)
+        return RenderMesh(name="body", role="body", verts=verts, faces=self.model.faces, uv=face_uv,
+                          texture=tex, face_labels=self.face_labels)

@@ -1,0 +1,77 @@
+"""The meta pickle's label keys (FORMAT.md) that follow from a SceneSpec and its geometry.
+
+The writer adds the keys that come from the pixels (depth ranges, obj_visibility_ratio).
+``hand_trans`` is the translation argument of the hand model's forward: with ``mano_pose`` it
+reproduces ``verts_3d`` (the model turns the hand about its rest wrist joint, then translates).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from obman_gen.models.hand import HandModel
+from obman_gen.scene.camera import CAM_EXTR, project
+from obman_gen.scene.spec import SceneSpec
+
+
+def _background_name(bg: dict) -> str:
+    if bg["kind"] == "image":
+        return bg["path"]
+    if bg["kind"] == "procedural":
+        return f"procedural:{bg['seed']}"
+    return "color:" + ",".join(f"{c:.3f}" for c in bg["rgb"])
+
+
+def _object_texture(raw_path: str) -> str:
+    """The image files the object is drawn with ('color' when it has none)."""
+    from obman_gen.scene.object_mesh import load_textured_parts
+
+    images = sorted({p.texture for p in load_textured_parts(raw_path) if isinstance(p.texture, str)})
+    return ";".join(images) if images else "color"
+
+
+def sample_meta(spec: SceneSpec, posed, hand: HandModel, K: np.ndarray) -> dict:
+    pose = np.asarray(spec.hand.pose, dtype=np.float64)
+    meta = {
+        "coords_3d": posed.keypoints.astype(np.float32),
+        "coords_2d": project(K, posed.keypoints).astype(np.float32),
+        "verts_3d": posed.hand_verts.astype(np.float32),
+        "hand_pose": pose[3:].astype(np.float32),
+        "pca_pose": hand.pose_to_pca(pose[3:], with_mean=False).astype(np.float32),
+        "side": spec.hand.side,
+        "cam_calib": K.astype(np.float32),
+        "cam_extr": CAM_EXTR.astype(np.float32),
+        "hand_global_rot": pose[:3].astype(np.float32),
+        "hand_trans": np.asarray(spec.hand.trans, np.float32),
+        "mano_pose": pose.astype(np.float32),
+        "hand_model": spec.hand.model,
+        "body_model": spec.body.model,
+        "pose": np.asarray(spec.body.pose, np.float32),
+        "shape": np.asarray(spec.body.shape, np.float32),
+        "trans": np.asarray(spec.body.to_camera, np.float32)[:3, 3],
+        "body_to_camera": np.asarray(spec.body.to_camera, np.float32),
+        "body_pose_source": spec.body.pose_source,
+        "z": float(spec.camera.z),
+        "bg_path": _background_name(spec.appearance.background),
+        "body_tex": f"{spec.appearance.body_texture}:skin={','.join(f'{c:.4f}' for c in spec.appearance.skin_tone)}",
+        "sh_coeffs": np.asarray(spec.lighting.sh_coeffs, np.float32),
+        "lighting_mode": spec.lighting.mode,
+        "seed": int(spec.seed),
+        "split": spec.split,
+    }
+    if spec.object is not None:
+        o, g = spec.object, spec.grasp
+        meta.update({
+            "affine_transform": np.asarray(o.object_to_camera, np.float32),
+            "obj_path": o.raw_path,
+            "class_id": o.class_id,
+            "sample_id": o.id,
+            "obj_scale": float(o.scale),
+            "obj_texture": _object_texture(o.raw_path) if o.texture == "model" else o.texture,
+            "grasp_quality": float(g.G),
+            "grasp_epsilon": float(g.epsilon),
+            "grasp_volume": float(g.volume),
+            "grasp_rank": int(g.rank),
+            "obj_watertight_path": o.watertight_path,
+        })
+    return meta

@@ -1,0 +1,250 @@
+"""Drawing a SceneSpec from a recipe and a sample's seed, and turning it into geometry and labels.
+
+Frames. A grasp (from the grasp stage) holds the hand in the frame of the object's watertight
+mesh, which is the raw file's frame scaled by ``scale``. The body model poses the body in its own
+world frame; the grasp is moved onto the body's hand by the rigid fit of the 16 joints (wrist and
+15 finger joints, MANO order) of the grasp-time hand to the body's hand: exact when both are the
+same model with the same shape, a Procrustes fit otherwise (ObMan's transfer). The scene is then
+turned by a rotation uniform in SO(3) about the hand centre (``camera.hand_centre``, default the
+middle-finger MCP joint, as ObMan) and moved so that the hand centre lies on the optical axis at
+distance ``z ~ U[camera.z_min, camera.z_max]``: the camera stays at the origin looking down -Z.
+Without a body (``body.source = "none"``), the grasp-time hand and object are turned and moved
+the same way.
+
+Every draw comes from the sample's Generator, in a fixed order; a draw that fails the
+pre-render check (all 21 keypoints inside the image, hand and object in front of the camera) is
+redrawn from the same Generator, up to ``filter.precheck_tries`` times.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from obman_gen.errors import ObmanError
+from obman_gen.models.hand import KEYPOINT_NAMES, HandModel, load_hand
+from obman_gen.models.kinematics import matrix_to_axis_angle, rigid_alignment
+from obman_gen.recipe import Recipe
+from obman_gen.scene import appearance
+from obman_gen.scene.camera import intrinsics, project
+from obman_gen.scene.lighting import sample_lighting
+from obman_gen.scene.spec import (AppearanceSpec, BodySpec, CameraSpec, GraspSpec, HandSpec, ObjectSpec,
+                                  SceneSpec, spec_from_dict, spec_to_dict)
+from obman_gen.seeds import sample_rng, sample_seed
+
+CENTRE_KEYPOINT = {"middle_mcp": KEYPOINT_NAMES.index("middle_mcp"), "wrist": 0}
+PALM_LABEL = {"right": 22, "left": 21}
+FINGER_LABEL = {"right": 24, "left": 23}
+
+
+def hand_centre(keypoints: np.ndarray, mode: str) -> np.ndarray:
+    if mode == "palm_centroid":
+        return keypoints[[0, 5, 9, 13, 17]].mean(0)  # wrist and the four finger MCPs
+    return keypoints[CENTRE_KEYPOINT[mode]]
+
+
+def transform_hand_params(hand: HandModel, pose48: np.ndarray, trans: np.ndarray, shape: np.ndarray | None,
+                          T: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Pose and translation of the hand after the rigid motion T (4x4), in the model's convention.
+
+    ``forward`` turns the hand about its rest wrist joint ``j0`` and then translates it; so the new
+    global rotation is ``R_T R_g`` and the new translation ``R_T (j0 + t) + t_T - j0``.
+    """
+    j0 = hand.forward(np.zeros(48), shape, None).joints[0]
+    R_T, t_T = T[:3, :3], T[:3, 3]
+    R_g = Rotation.from_rotvec(pose48[:3]).as_matrix()
+    pose = np.concatenate([matrix_to_axis_angle(R_T @ R_g), pose48[3:]])
+    return pose, R_T @ (j0 + trans) + t_T - j0
+
+
+@dataclass(frozen=True, eq=False)
+class Posed:
+    """A SceneSpec's geometry in the camera frame."""
+    hand_verts: np.ndarray
+    hand_joints: np.ndarray
+    keypoints: np.ndarray
+    body_verts: np.ndarray | None
+
+
+class SceneSampler:
+    """Draws SceneSpecs for one recipe and its stage products, and poses them."""
+
+    def __init__(self, recipe: Recipe, products):
+        self.recipe = recipe
+        self.hand = load_hand(recipe.hand.source, recipe.hand.side, recipe.hand.mano_dir or None)
+        self.body = None
+        if recipe.body.source != "none":
+            from obman_gen.scene.body_pose import BodyPoser
+
+            self.body = BodyPoser(recipe, self.hand)
+        self.objects = _objects_with_grasps(products)
+        self.K = intrinsics(recipe.image.width, recipe.image.height, recipe.camera.focal_px)
+
+    def seed(self, split: str, index: int) -> int:
+        return sample_seed(self.recipe.dataset.seed, split, index)
+
+    # ------------------------------------------------------------------ drawing
+    def draw(self, split: str, index: int) -> tuple[SceneSpec | None, str | None]:
+        """The sample's SceneSpec, or (None, reason) when no draw passes the pre-render check."""
+        if not self.objects.get(split):
+            return None, f"no_objects: no object of split '{split}' has a grasp"
+        rng = sample_rng(self.recipe.dataset.seed, split, index)
+        why = ""
+        for attempt in range(self.recipe.filter.precheck_tries):
+            spec = self._draw_once(rng, split, index, attempt)
+            # The JSON form is the spec: render exactly what `obman-gen scene` prints.
+            spec = spec_from_dict(json.loads(json.dumps(spec_to_dict(spec))))
+            why = self.precheck(spec)
+            if not why:
+                return spec, None
+        return None, f"precheck: {why} after {self.recipe.filter.precheck_tries} draws"
+
+    def _draw_once(self, rng: np.random.Generator, split: str, index: int, attempt: int) -> SceneSpec:
+        r = self.recipe
+        entry, grasps = self.objects[split][int(rng.integers(len(self.objects[split])))]
+        rank = int(rng.integers(len(grasps)))
+        g = grasps[rank]
+        g_pose, g_trans = np.asarray(g["mano_pose"], float), np.asarray(g["mano_trans"], float)
+        grasp_hand = self.hand.forward(g_pose, None, g_trans)
+        if self.body is not None:
+            body_draw = self.body.draw(rng, split, g_pose[3:])
+            # object (watertight) frame -> body world: fit the grasp-time hand onto the body's hand.
+            to_world = rigid_alignment(grasp_hand.joints, body_draw.hand_joints)
+        else:
+            body_draw = None
+            to_world = np.eye(4)
+        world_keypoints = grasp_hand.keypoints @ to_world[:3, :3].T + to_world[:3, 3]
+        rot = Rotation.random(random_state=rng).as_matrix()
+        z = float(rng.uniform(r.camera.z_min, r.camera.z_max))
+        centre = hand_centre(world_keypoints, r.camera.hand_centre)
+        world_to_cam = np.eye(4)
+        world_to_cam[:3, :3] = rot
+        world_to_cam[:3, 3] = np.array([0.0, 0.0, -z]) - rot @ centre
+        obj_to_cam = world_to_cam @ to_world
+        scale = np.diag([entry["scale"]] * 3 + [1.0])
+        pose_cam, trans_cam = transform_hand_params(self.hand, g_pose, g_trans, None, obj_to_cam)
+        lighting = sample_lighting(rng, r.lighting.mode, r.lighting.lights_min, r.lighting.lights_max,
+                                   np.array([0.0, 0.0, -z]))
+        tone = appearance.sample_skin_tone(rng)
+        clothing = appearance.sample_clothing(rng)
+        bg = appearance.sample_background(rng, split, r.background.source, r.background.folder, r.background.color)
+        return SceneSpec(
+            split=split, index=index, seed=self.seed(split, index), attempt=attempt,
+            object=ObjectSpec(id=entry["id"], class_id=entry["class_id"], raw_path=entry["raw_path"],
+                              watertight_path=entry["watertight_path"], scale=float(entry["scale"]),
+                              texture="model", object_to_camera=(obj_to_cam @ scale).tolist()),
+            grasp=GraspSpec(object_id=entry["id"], rank=rank, side=g["side"], mano_pose=g_pose.tolist(),
+                            mano_trans=g_trans.tolist(), epsilon=float(g["epsilon"]), volume=float(g["volume"]),
+                            G=float(g["G"])),
+            hand=HandSpec(side=self.hand.side, model=self.hand.name, pose=pose_cam.tolist(),
+                          trans=trans_cam.tolist(), shape=[]),
+            body=(BodySpec(model=self.body.name, pose=body_draw.pose.tolist(), shape=body_draw.shape.tolist(),
+                           to_camera=world_to_cam.tolist(), pose_source=body_draw.source)
+                  if body_draw is not None else
+                  BodySpec(model="none", pose=[], shape=[], to_camera=world_to_cam.tolist(), pose_source="none")),
+            camera=CameraSpec(width=r.image.width, height=r.image.height, fx=float(self.K[0, 0]),
+                              fy=float(self.K[1, 1]), cx=float(self.K[0, 2]), cy=float(self.K[1, 2]), z=z),
+            lighting=lighting,
+            appearance=AppearanceSpec(skin_tone=tone.tolist(), clothing=clothing.tolist(),
+                                      body_texture="builtin", hand_texture="builtin", background=bg),
+        )
+
+    def precheck(self, spec: SceneSpec) -> str:
+        """Why a draw is doomed before rendering ('' when it is not): keypoints outside the image or
+        behind the camera, or the object's centre outside the image or behind the camera."""
+        kp = self.hand.forward(np.asarray(spec.hand.pose), None, np.asarray(spec.hand.trans)).keypoints
+        if (kp[:, 2] > -0.05).any():
+            return "hand_behind_camera"
+        uv = project(self.K, kp)
+        w, h = spec.camera.width, spec.camera.height
+        if (uv < 0).any() or (uv[:, 0] >= w).any() or (uv[:, 1] >= h).any():
+            return "keypoints_outside_image"
+        if spec.object is not None:
+            T = np.asarray(spec.object.object_to_camera)
+            c = T[:3, 3]  # the raw file's origin, the model's centre in ShapeNet's normalisation
+            if c[2] > -0.05:
+                return "object_behind_camera"
+            cu, cv = project(self.K, c[None])[0]
+            if not (0 <= cu < w and 0 <= cv < h):
+                return "object_outside_image"
+        return ""
+
+    # ------------------------------------------------------------------ geometry
+    def pose(self, spec: SceneSpec) -> Posed:
+        hand_out = self.hand.forward(np.asarray(spec.hand.pose), None, np.asarray(spec.hand.trans))
+        body_verts = self.body.camera_verts(spec) if self.body is not None else None
+        hand_verts = hand_out.verts
+        if body_verts is not None and self.body.same_hand_topology:
+            hand_verts = body_verts[self.body.model.hand_vertex_ids[self.hand.side]]  # what is rendered
+        return Posed(hand_verts=hand_verts, hand_joints=hand_out.joints, keypoints=hand_out.keypoints,
+                     body_verts=body_verts)
+
+    def render_scene(self, spec: SceneSpec, posed: Posed):
+        from obman_gen.render.scene import PhysicalLighting, Light, RenderMesh, RenderScene, ShLighting
+        from obman_gen.scene.object_mesh import load_textured_parts
+        from obman_gen.scene.textures import hand_texture
+
+        meshes = []
+        if self.body is not None:
+            meshes.append(self.body.render_mesh(spec, posed.body_verts))
+        else:
+            tex, uv = hand_texture(self.hand, spec.appearance, spec.seed)
+            meshes.append(RenderMesh(name="hand", role="hand", verts=posed.hand_verts, faces=self.hand.faces,
+                                     uv=uv, texture=tex, face_labels=hand_face_labels(self.hand)))
+        if spec.object is not None:
+            T = np.asarray(spec.object.object_to_camera)
+            for k, part in enumerate(load_textured_parts(spec.object.raw_path)):
+                meshes.append(RenderMesh(name=f"object-{spec.object.id}-{k}", role="object",
+                                         verts=part.verts @ T[:3, :3].T + T[:3, 3], faces=part.faces, uv=part.uv,
+                                         texture=part.texture, face_labels=np.full(len(part.faces), 100, np.uint8)))
+        lit = spec.lighting
+        if lit.mode == "sh":
+            lighting = ShLighting(coeffs=np.asarray(lit.sh_coeffs))
+        else:
+            lighting = PhysicalLighting(
+                env_strength=float(np.clip(lit.sh_coeffs[0], 0.2, 1.5)) * 0.6,
+                lights=tuple(Light(kind=x.kind, vector=tuple(x.vector), size=x.size, energy=x.energy,
+                                   colour=tuple(x.colour), target=tuple(x.target)) for x in lit.lights))
+        c = spec.camera
+        return RenderScene(meshes=tuple(meshes), width=c.width, height=c.height, focal_px=c.fx, cx=c.cx, cy=c.cy,
+                           lighting=lighting,
+                           background=appearance.background_image(spec.appearance.background, c.width, c.height),
+                           seed=spec.seed % (2**31))
+
+    # ------------------------------------------------------------------ labels
+    def meta(self, spec: SceneSpec, posed: Posed) -> dict:
+        """The label keys of FORMAT.md that do not come from the pixels (the writer adds those)."""
+        from obman_gen.scene.labels import sample_meta
+
+        return sample_meta(spec, posed, self.hand, self.K)
+
+
+def hand_face_labels(hand: HandModel) -> np.ndarray:
+    """Palm (dominant skinning joint = wrist) or fingers, per face, for a hand rendered alone."""
+    vertex_palm = hand.joint_weights.argmax(1) == 0
+    palm = vertex_palm[hand.faces].sum(1) >= 2
+    return np.where(palm, PALM_LABEL[hand.side], FINGER_LABEL[hand.side]).astype(np.uint8)
+
+
+def _objects_with_grasps(products) -> dict[str, list[tuple[dict, list[dict]]]]:
+    """Per split, the catalog entries that are usable and have at least one kept grasp."""
+    out: dict[str, list] = {}
+    catalog = Path(products.catalog_path)
+    for line in catalog.read_text().splitlines():
+        entry = json.loads(line)
+        if entry.get("status") != "ok":
+            continue
+        path = Path(products.grasps_dir) / f"{entry['class_id']}_{entry['id']}.json"
+        if not path.exists():
+            continue
+        grasps = json.loads(path.read_text()).get("grasps", [])
+        if grasps:
+            out.setdefault(entry["split"], []).append((entry, grasps))
+    if not out:
+        raise ObmanError(f"{catalog}: no object has a kept grasp; check the grasp stage's log in {products.grasps_dir}")
+    return out
+

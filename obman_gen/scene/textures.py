@@ -1,0 +1,80 @@
+"""Built-in body and hand textures: skin and clothing in a 2 x 2 atlas over the model's own UVs.
+
+Cell 0 is skin, 1 the shirt, 2 the trousers, 3 the shoes; each cell is the recipe-drawn colour
+modulated by fine procedural noise (pores, weave). A face samples the cell of its body part with
+its own UVs shrunk into that cell, so the texture follows the model's UV layout. The hand of a
+sample has the body's skin tone (the tone is drawn once per sample).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from PIL import Image
+
+from obman_gen.scene.spec import AppearanceSpec
+
+CELL = 128
+SKIN, SHIRT, TROUSERS, SHOES = range(4)
+# Body parts of FORMAT.md (1-20 = SMPL parts + 1) by garment; the rest (head, neck, hands...) is skin.
+SHIRT_PARTS = (4, 7, 10, 14, 15, 17, 18)  # spine1-3, collars, shoulders (upper arms)
+SLEEVE_PARTS = (19, 20)  # elbows (forearms): covered with long sleeves
+TROUSER_PARTS = (1, 2, 3, 5, 6)  # pelvis, hips, knees
+SHOE_PARTS = (8, 9, 11, 12)  # ankles, feet
+
+
+def _linear_to_srgb8(c: np.ndarray) -> np.ndarray:
+    from obman_gen.render.colour import linear_to_srgb
+
+    return np.round(linear_to_srgb(c) * 255).astype(np.uint8)
+
+
+def atlas(appearance: AppearanceSpec, seed: int) -> np.ndarray:
+    """The (2*CELL, 2*CELL, 3) uint8 sRGB atlas of one sample."""
+    rng = np.random.Generator(np.random.PCG64(seed))
+    shirt, trousers = (np.asarray(c) for c in appearance.clothing[:2])
+    colours = [np.asarray(appearance.skin_tone), shirt, trousers, np.array([0.02, 0.02, 0.025])]
+    out = np.zeros((2 * CELL, 2 * CELL, 3), np.uint8)
+    for k, colour in enumerate(colours):
+        fine = rng.normal(0.0, 1.0, (CELL, CELL))
+        coarse = np.asarray(Image.fromarray(((rng.random((8, 8)) - 0.5) * 127 + 128).astype(np.uint8))
+                            .resize((CELL, CELL), Image.BICUBIC), float) / 127 - 1.0
+        amount = 0.04 if k == SKIN else 0.1
+        shade = 1.0 + amount * fine + 0.06 * coarse
+        r, c = divmod(k, 2)
+        out[r * CELL:(r + 1) * CELL, c * CELL:(c + 1) * CELL] = _linear_to_srgb8(colour * shade[..., None])
+    return out
+
+
+def cell_uv(uv: np.ndarray, cells: np.ndarray) -> np.ndarray:
+    """Face-corner UVs (F, 3, 2) shrunk into each face's atlas cell (F,). Image rows run downwards
+    while V runs upwards, hence the flipped row."""
+    r, c = np.divmod(cells, 2)
+    origin = np.stack([c * 0.5, (1 - r) * 0.5], axis=1)[:, None, :]
+    inner = 0.02 + 0.46 * np.clip(uv, 0.0, 1.0)  # keep off the cell borders (bilinear bleeding)
+    return origin + inner
+
+
+def body_cells(face_labels: np.ndarray, long_sleeves: bool) -> np.ndarray:
+    cells = np.full(len(face_labels), SKIN)
+    shirt = SHIRT_PARTS + (SLEEVE_PARTS if long_sleeves else ())
+    cells[np.isin(face_labels, shirt)] = SHIRT
+    cells[np.isin(face_labels, TROUSER_PARTS)] = TROUSERS
+    cells[np.isin(face_labels, SHOE_PARTS)] = SHOES
+    return cells
+
+
+def body_texture(appearance: AppearanceSpec, seed: int, face_labels: np.ndarray,
+                 uv: np.ndarray | None) -> tuple[np.ndarray | tuple, np.ndarray | None]:
+    """(texture, face-corner UVs) of a body; a model without UVs gets the plain skin colour."""
+    if uv is None:
+        return tuple(float(x) for x in _linear_to_srgb8(np.asarray(appearance.skin_tone)) / 255.0), None
+    long_sleeves = bool(seed & 1)
+    return atlas(appearance, seed), cell_uv(uv, body_cells(face_labels, long_sleeves))
+
+
+def hand_texture(hand, appearance: AppearanceSpec, seed: int = 0):
+    """(texture, face-corner UVs) of a hand rendered without a body: skin only."""
+    uv = hand.face_corner_uvs
+    if uv is None:
+        return tuple(float(x) for x in _linear_to_srgb8(np.asarray(appearance.skin_tone)) / 255.0), None
+    return atlas(appearance, seed), cell_uv(uv, np.full(len(uv), SKIN))

@@ -1,0 +1,134 @@
+"""SceneSpecs: deterministic, distributed as the recipe says, in frame, and the grasp survives transfer."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import trimesh
+from scipy import stats
+
+from obman_gen.models.hand import load_hand
+from obman_gen.recipe import load_recipe
+from obman_gen.scene.camera import project
+from obman_gen.scene.sample import SceneSampler
+from obman_gen.scene.spec import spec_from_dict, spec_to_dict, spec_to_json
+
+sys.path.insert(0, str(Path(__file__).parent))
+from scene_fixtures import make_products  # noqa: E402
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+@pytest.fixture(scope="module")
+def products(tmp_path_factory):
+    return make_products(tmp_path_factory.mktemp("products"), load_hand("anny", "right"))
+
+
+@pytest.fixture(scope="module")
+def body_sampler(products):
+    return SceneSampler(load_recipe("smoke"), products)
+
+
+@pytest.fixture(scope="module")
+def hands_sampler(products):
+    return SceneSampler(load_recipe("smoke", {"body.source": "none", "dataset.train": 2000}), products)
+
+
+def test_same_seed_same_bytes_in_another_process(products, body_sampler):
+    spec, _ = body_sampler.draw("train", 3)
+    text = spec_to_json(spec)
+    assert text == spec_to_json(body_sampler.draw("train", 3)[0])
+    assert text != spec_to_json(body_sampler.draw("train", 4)[0])
+    code = ("import sys; sys.path.insert(0, 'tests'); from scene_fixtures import FakeProducts; "
+            "from obman_gen.recipe import load_recipe; from obman_gen.scene.sample import SceneSampler; "
+            "from obman_gen.scene.spec import spec_to_json; "
+            f"p = FakeProducts({products.catalog_path!r}, {products.grasps_dir!r}, {{}}, {{}}); "
+            "print(spec_to_json(SceneSampler(load_recipe('smoke'), p).draw('train', 3)[0]), end='')")
+    other = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, check=True).stdout
+    assert other == text
+    assert spec_to_json(spec_from_dict(json.loads(text))) == text
+
+
+def test_distributions_over_1000_draws(hands_sampler):
+    r = hands_sampler.recipe
+    specs = [hands_sampler.draw("train", i)[0] for i in range(1000)]
+    assert all(s is not None for s in specs)
+    z = np.array([s.camera.z for s in specs])
+    assert stats.kstest((z - r.camera.z_min) / (r.camera.z_max - r.camera.z_min), "uniform").pvalue > 1e-3
+    # Rotation uniformity: the grasp-time wrist axis in the camera frame is uniform on the sphere.
+    rot = np.array([np.asarray(s.body.to_camera)[:3, :3] for s in specs])
+    v = rot @ np.array([0.0, 0.0, 1.0])
+    assert np.all(np.abs(v.mean(0)) < 0.1)
+    assert np.allclose(np.einsum("ni,nj->ij", v, v) / len(v), np.eye(3) / 3, atol=0.05)
+    assert stats.kstest((v[:, 2] + 1) / 2, "uniform").pvalue > 1e-3  # Archimedes: z uniform on [-1, 1]
+    sh = np.array([s.lighting.sh_coeffs for s in specs])
+    assert sh[:, 0].min() >= 0.7 and sh[:, 0].max() <= 1.2 and sh[:, 1].max() <= 0
+    # The hand centre (middle MCP) sits on the optical axis at distance z.
+    for s in specs[:50]:
+        kp = hands_sampler.pose(s).keypoints
+        assert np.allclose(kp[9], [0.0, 0.0, -s.camera.z], atol=1e-6)
+
+
+def test_keypoints_inside_the_image(body_sampler):
+    inside = 0
+    n = 200
+    for i in range(n):
+        spec, _ = body_sampler.draw("train", i)
+        uv = project(body_sampler.K, body_sampler.pose(spec).keypoints)
+        w, h = spec.camera.width, spec.camera.height
+        inside += bool(((uv >= 0) & (uv < [w, h])).all()) and spec.attempt == 0
+    assert inside / n >= 0.95
+
+
+def test_objects_and_backgrounds_disjoint_across_splits(body_sampler):
+    seen = {}
+    for split in ("train", "val", "test"):
+        objs, bgs = set(), set()
+        for i in range(30):
+            spec, _ = body_sampler.draw(split, i)
+            objs.add(spec.object.id)
+            bg = spec.appearance.background
+            bgs.add(bg.get("path") or bg.get("seed"))
+        seen[split] = (objs, bgs)
+    for a, b in (("train", "val"), ("train", "test"), ("val", "test")):
+        assert not (seen[a][0] & seen[b][0]), (a, b)
+        assert not (seen[a][1] & seen[b][1]), (a, b)
+
+
+def test_grasp_survives_transfer_onto_the_body(body_sampler):
+    """Rendered body hand vs object in the camera frame == grasp-time hand vs object (< 0.1 mm)."""
+    hand, body = body_sampler.hand, body_sampler.body.model
+    ids = body.hand_vertex_ids["right"]
+    from obman_gen.models.hand import dense_weights
+    from obman_gen.models.rig_cache import load_rig
+
+    rig = load_rig("hand_right")
+    labels = [str(x) for x in rig["bone_labels"]]
+    # The hand model skins a forearm stub (68 of 1609 vertices) to its root bone; on the body those
+    # follow the forearm. Every other vertex must transfer exactly.
+    rigid = dense_weights(rig["weight_indices"], rig["weight_values"], len(labels))[:, labels.index("root")] == 0
+    for i in range(5):
+        spec, _ = body_sampler.draw("train", i)
+        posed = body_sampler.pose(spec)
+        mesh = trimesh.load(spec.object.watertight_path, force="mesh")
+        g = spec.grasp
+        grasp_verts = hand.forward(np.asarray(g.mano_pose), None, np.asarray(g.mano_trans)).verts
+        T = np.asarray(spec.object.object_to_camera)
+        body_hand = posed.body_verts[ids]
+        back = (body_hand - T[:3, 3]) @ np.linalg.inv(T[:3, :3]).T  # camera -> object frame
+        d_grasp = trimesh.proximity.signed_distance(mesh, grasp_verts[rigid])
+        d_body = trimesh.proximity.signed_distance(mesh, back[rigid])
+        assert np.abs(d_grasp - d_body).max() < 1e-4
+        # The labelled hand mesh is the rendered one, and its keypoints are the model's.
+        assert np.array_equal(posed.hand_verts, body_hand)
+        kp = hand.forward(np.asarray(spec.hand.pose), None, np.asarray(spec.hand.trans)).keypoints
+        assert np.abs(posed.keypoints - kp).max() < 1e-6
+
+
+def test_spec_is_plain_json(body_sampler):
+    spec, _ = body_sampler.draw("val", 0)
+    d = spec_to_dict(spec)
+    assert json.loads(json.dumps(d)) == d
