@@ -19,7 +19,7 @@ def hands():
     return {side: load_hand("anny", side) for side in ("left", "right")}
 
 
-def test_part_labels_cover_every_vertex(body):
+def test_part_labels_cover_every_vertex(body, hands):
     labels = body.part_labels
     assert labels.dtype == np.uint8 and labels.shape == (body.num_verts,)
     assert set(np.unique(labels)) == set(range(1, 25))
@@ -27,7 +27,8 @@ def test_part_labels_cover_every_vertex(body):
     wrists = {side: body.mesh.rest_joints[j] for side, j in body.wrist_joints.items()}
     for side, palm, fingers in (("left", 21, 23), ("right", 22, 24)):
         hand_labelled = np.flatnonzero((labels == palm) | (labels == fingers))
-        assert set(hand_labelled) <= set(body.hand_vertex_ids[side])
+        assert set(hand_labelled) == set(body.hand_vertex_ids[side])
+        assert np.array_equal(labels[body.hand_vertex_ids[side]], hands[side].part_labels)
         assert np.linalg.norm(verts[hand_labelled] - wrists[side], axis=1).max() < 0.25
         # Fingers reach farther from the wrist than the palm.
         reach = {lab: np.linalg.norm(verts[labels == lab] - wrists[side], axis=1).max() for lab in (palm, fingers)}
@@ -58,16 +59,11 @@ def test_pose_layout(body):
 
 def test_body_hands_articulate_exactly_as_the_hand_model(body, hands):
     rng = np.random.default_rng(0)
-    weights = body.mesh.weights
-    names = body.pose_layout.joint_names
-    for side, suffix in (("left", ".L"), ("right", ".R")):
+    for side in ("left", "right"):
         hand = hands[side]
         fingers = rng.normal(0, 0.5, 45)
         shape = rng.normal(0, 0.5, 10)
         hand_out = hand.forward(np.concatenate([np.zeros(3), fingers]), shape10=shape)
-        hand_bones = [j for j, n in enumerate(names) if n.endswith(suffix) and n.split(".")[0].startswith(("finger", "metacarpal", "wrist"))]
-        only_hand = np.flatnonzero(weights[body.hand_vertex_ids[side]][:, hand_bones].sum(axis=1) > 1 - 1e-12)
-        assert len(only_hand) > 0.9 * hand.num_verts
         # Zero body pose: the whole hand is the hand model's up to a translation (the rest wrist).
         poses = {"left": fingers if side == "left" else np.zeros(45), "right": fingers if side == "right" else np.zeros(45)}
         out = body.forward(np.zeros(198), poses["left"], poses["right"], shape=shape)
@@ -75,14 +71,12 @@ def test_body_hands_articulate_exactly_as_the_hand_model(body, hands):
         assert np.allclose(transfer[:3, :3], np.eye(3))
         on_body = out.verts[body.hand_vertex_ids[side]]
         assert np.abs(apply_transform(transfer, hand_out.verts) - on_body).max() < 1e-9
-        # Any body pose: exact for the vertices skinned to the hand bones only.
+        # Any body pose: the same up to the rigid transform of the body's wrist.
         body_pose = rng.normal(0, 0.3, 198)
         out = body.forward(body_pose, poses["left"], poses["right"], shape=shape)
         transfer = body.hand_to_body(side, hand, out, shape)
-        mapped = apply_transform(transfer, hand_out.verts)
-        on_body = out.verts[body.hand_vertex_ids[side]]
-        assert np.abs(mapped[only_hand] - on_body[only_hand]).max() < 1e-9
-        assert np.abs(mapped - on_body).max() > 1e-4  # the forearm stub is the hand model's own
+        assert np.abs(apply_transform(transfer, hand_out.verts) - out.verts[body.hand_vertex_ids[side]]).max() < 1e-9
+        assert not np.allclose(transfer[:3, :3], np.eye(3), atol=0.1)
 
 
 def test_placing_a_body_on_a_grasp(body, hands):
@@ -94,5 +88,4 @@ def test_placing_a_body_on_a_grasp(body, hands):
     out = body.forward(rng.normal(0, 0.2, 198), np.zeros(45), pose48[3:])
     placement = grasp.transforms[0] @ np.linalg.inv(body.hand_to_body("right", hand, out))
     placed = apply_transform(placement, out.verts)[body.hand_vertex_ids["right"]]
-    tip_ids = hand.tip_vertex_ids
-    assert np.abs(placed[tip_ids] - grasp.verts[tip_ids]).max() < 1e-9
+    assert np.abs(placed - grasp.verts).max() < 1e-9

@@ -130,6 +130,18 @@ def test_mano_reader_matches_smpl_forward(mano_dir):
         assert np.allclose(hand.pca_to_pose(coeffs), coeffs @ arrays[side]["hands_components"] + arrays[side]["hands_mean"])
 
 
+def test_mano_left_shape_directions_are_mirrored_when_copied_from_the_right(tmp_path, fake_chumpy):
+    right = synthetic_model(np.random.default_rng(8), 778, MANO_PARENTS)
+    left = {**right, "v_template": right["v_template"] * [-1, 1, 1], "f": right["f"][:, ::-1]}
+    for side, arrays in (("right", right), ("left", left)):
+        extra = {"hands_components": np.eye(45), "hands_mean": np.zeros(45)}
+        with open(tmp_path / f"MANO_{side.upper()}.pkl", "wb") as file:
+            pickle.dump(to_official({**arrays, **extra}, fake_chumpy), file, protocol=2)
+    betas = np.random.default_rng(9).normal(size=10)
+    shaped = {side: load_hand("mano", side, tmp_path).forward(np.zeros(48), betas).verts for side in ("right", "left")}
+    assert np.allclose(shaped["left"], shaped["right"] * [-1, 1, 1])
+
+
 def test_mano_reader_errors(tmp_path, mano_dir):
     with pytest.raises(ObmanError, match="MANO_RIGHT.pkl"):
         load_hand("mano", "right", mano_dir=tmp_path / "nowhere")

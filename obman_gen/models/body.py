@@ -11,20 +11,21 @@ Built-in Anny body: the full Anny rig (``anny.Anny()``, 104 bones) exported like
 hands are articulated exactly as the built-in hand model: the same bone -> MANO joint table
 (metacarpals rigid with the wrist bone, which is a body joint), the same rest-pose axes, and the
 hand topology is a subset of the body's (``hand_vertex_ids[side][i]`` is the body vertex of hand
-model vertex i, matched through Anny's base-mesh indices). With the same shape and finger pose,
-the body's hand vertices equal the hand model's (zero global pose) mapped by
-:meth:`BodyModel.hand_to_body`, exactly (1e-9 m) for every vertex the hand model skins only to the
-wrist, metacarpals and fingers; the few forearm vertices the hand model skins to its root bone
-follow the body's forearm instead when the wrist bends. To place a body on a grasp, apply
+model vertex i, matched through Anny's base-mesh indices) and those vertices take the hand
+model's skinning weights. So, with the same shape and finger pose, the body's hand vertices equal
+the hand model's (zero global pose) mapped by :meth:`BodyModel.hand_to_body`, exactly (1e-9 m),
+for any body pose. (Anny's own body weights blend the 68 vertices of the wrist ring, up to 4 mm
+behind the wrist joint, with the forearm; here they move with the wrist, like the hand model's.)
+To place a body on a grasp, apply
 ``hand_out.transforms[0] @ inv(body.hand_to_body(side, hand, body_out, shape))`` to the body.
 
 Part labels (FORMAT.md): 1-20 are SMPL's first 20 parts (SMPL joint index + 1: pelvis, left hip,
 right hip, spine1, left knee, right knee, spine2, left ankle, right ankle, spine3, left foot, right
 foot, neck, left collar, right collar, head, left shoulder, right shoulder, left elbow, right elbow,
 each part being the vertices whose largest skinning weight is on that joint), 21/22 left/right
-palm (wrist and metacarpals; for Anny also the skin before each finger's first joint, see
-:func:`_palm_before_knuckles`), 23/24 left/right fingers; for Anny only vertices of the hand
-topology get a hand label (the few other vertices skinned mostly to the wrist are forearm). Anny bones are mapped onto those parts by
+palm, 23/24 left/right fingers. For Anny the hand vertices carry the hand model's labels
+(``hand.palm_finger_labels``) and the few other vertices skinned mostly to hand bones are forearm;
+for SMPL+H a hand vertex is palm when its largest weight is on the wrist. Anny bones are mapped onto those parts by
 the tables ``_ANNY_SIDED_PARTS`` / ``_ANNY_CENTRAL_PARTS`` (:func:`anny_bone_part`).
 """
 
@@ -38,11 +39,14 @@ import numpy as np
 from obman_gen.errors import ObmanError
 from obman_gen.models.hand import (
     ANNY_BONE_TO_MANO,
+    FINGERS_LABEL,
     MANO_JOINT_NAMES,
+    PALM_LABEL,
     SIDES,
     HandModel,
     anny_bone_to_mano_joint,
     dense_weights,
+    load_hand,
 )
 from obman_gen.models.kinematics import (
     SkinnedMesh,
@@ -54,8 +58,6 @@ from obman_gen.models.kinematics import (
 from obman_gen.models.official_files import SMPL_FAMILY_KEYS, read_model_file, smpl_family_mesh
 from obman_gen.models.rig_cache import load_rig, rig_path
 
-PALM_LABEL = {"left": 21, "right": 22}
-FINGERS_LABEL = {"left": 23, "right": 24}
 SMPL_PART_NAMES = (
     "pelvis", "left_hip", "right_hip", "spine1", "left_knee", "right_knee", "spine2",
     "left_ankle", "right_ankle", "spine3", "left_foot", "right_foot", "neck", "left_collar",
@@ -186,13 +188,19 @@ _ANNY_BODIES: dict[str, BodyModel] = {}
 def _load_anny_body() -> BodyModel:
     key = str(rig_path("body"))
     if key not in _ANNY_BODIES:
-        rigs = {name: load_rig(name) for name in ("body", "hand_left", "hand_right")}
-        _ANNY_BODIES[key] = anny_body_from_rigs(rigs["body"], {s: rigs[f"hand_{s}"] for s in SIDES})
+        hand_rigs = {side: load_rig(f"hand_{side}") for side in SIDES}
+        hands = {side: load_hand("anny", side) for side in SIDES}
+        _ANNY_BODIES[key] = anny_body_from_rigs(load_rig("body"), hand_rigs, hands)
     return _ANNY_BODIES[key]
 
 
-def anny_body_from_rigs(rig: dict, hand_rigs: dict) -> BodyModel:
-    """The built-in body from the exported Anny body rig and the two hand rigs (for the vertex map)."""
+def anny_body_from_rigs(rig: dict, hand_rigs: dict, hands: dict) -> BodyModel:
+    """The built-in body from the exported Anny body rig, the hand rigs and the built-in hands.
+
+    The hand rigs give the body vertex of each hand vertex (through Anny's base-mesh indices);
+    those vertices take the hand model's skinning weights (its wrist joint onto the wrist bone)
+    and palm / finger labels, so that the body's hands are the hand models.
+    """
     labels = [str(label) for label in rig["bone_labels"]]
     weights = dense_weights(rig["weight_indices"], rig["weight_values"], len(labels))
     part_labels = np.array([anny_bone_part(label) for label in labels], dtype=np.uint8)[weights.argmax(axis=1)]
@@ -206,12 +214,12 @@ def anny_body_from_rigs(rig: dict, hand_rigs: dict) -> BodyModel:
         wrists[side] = labels.index(f"wrist{suffix}")
         hand_bones.update(b for b in bones if b != wrists[side])
         base = hand_rigs[side]["base_mesh_vertex_indices"]
-        hand_vertex_ids[side] = np.array([body_index[int(b)] for b in base])
-        _palm_before_knuckles(part_labels, rig["template"], rig["bone_heads"], weights, side, hand_joints[side])
-        outside = np.ones(len(part_labels), dtype=bool)
-        outside[hand_vertex_ids[side]] = False
-        forearm = outside & np.isin(part_labels, (PALM_LABEL[side], FINGERS_LABEL[side]))
+        ids = hand_vertex_ids[side] = np.array([body_index[int(b)] for b in base])
+        weights[ids] = 0.0
+        weights[ids[:, None], np.concatenate([[wrists[side]], hand_joints[side]])[None]] = hands[side].joint_weights
+        forearm = np.isin(part_labels, (PALM_LABEL[side], FINGERS_LABEL[side]))
         part_labels[forearm] = SMPL_PART_NAMES.index(f"{side}_elbow") + 1
+        part_labels[ids] = hands[side].part_labels
     body_joints = np.array([b for b in range(len(labels)) if b not in hand_bones])
     mesh = SkinnedMesh(
         template=rig["template"],
@@ -231,20 +239,6 @@ def anny_body_from_rigs(rig: dict, hand_rigs: dict) -> BodyModel:
         uv=rig["uv"],
         uv_faces=rig["uv_faces"],
     )
-
-
-def _palm_before_knuckles(labels, verts, joints, weights, side, finger_joints) -> None:
-    """Relabel as palm the finger vertices that lie before their finger's first joint.
-
-    Anny's proximal finger bones dominate the skin of the palm up to the wrist; a vertex counts
-    as finger only past the plane through the finger's first joint normal to its first segment.
-    """
-    dominant = weights.argmax(axis=1)
-    for first in range(0, 15, 3):
-        chain = finger_joints[first : first + 3]
-        start, direction = joints[chain[0]], joints[chain[1]] - joints[chain[0]]
-        before = np.isin(dominant, chain) & ((verts - start) @ direction <= 0)
-        labels[before] = PALM_LABEL[side]
 
 
 def smplh_body(path: Path) -> BodyModel:

@@ -55,6 +55,10 @@ ANNY_BONE_TO_MANO = {
 }  # fmt: skip
 ANNY_WRIST_BONE = "wrist"
 
+# FORMAT.md segmentation values of the hands.
+PALM_LABEL = {"left": 21, "right": 22}
+FINGERS_LABEL = {"left": 23, "right": 24}
+
 # Reflection x -> -x acting on axis-angle vectors (pseudo-vectors): (x, y, z) -> (x, -y, -z).
 _MIRROR_AXIS_ANGLE = np.array([1.0, -1.0, -1.0])
 _MIRROR_POINT = np.array([-1.0, 1.0, 1.0])
@@ -90,6 +94,7 @@ class HandModel:
     pca_components: np.ndarray  # (45, 45) one component per row
     pca_mean: np.ndarray  # (45,)
     flexion_axes: np.ndarray  # (15, 3) unit flexion axis of each finger joint, rest-pose axes
+    part_labels: np.ndarray  # (V,) uint8 palm / fingers values of FORMAT.md, see palm_finger_labels
     uv: np.ndarray | None = None  # (T, 2)
     uv_faces: np.ndarray | None = None  # (F, 3) into uv
 
@@ -131,7 +136,10 @@ class HandModel:
         return HandOutput(verts=verts, joints=joints, keypoints=keypoints, transforms=world)
 
     def pca_to_pose(self, coeffs: np.ndarray, with_mean: bool = True) -> np.ndarray:
-        """45 finger values from the first ``len(coeffs)`` PCA coefficients (plus the mean)."""
+        """45 finger values from the first ``len(coeffs)`` PCA coefficients (plus the mean).
+
+        ``with_mean=False`` is MANO's ``flat_hand_mean=True`` (coefficients about the flat hand).
+        """
         coeffs = np.asarray(coeffs, dtype=np.float64).ravel()
         pose = coeffs @ self.pca_components[: coeffs.size]
         return pose + self.pca_mean if with_mean else pose
@@ -233,6 +241,7 @@ def anny_hand_from_rig(
     )
     tips = fingertip_vertices(mesh.template, mesh.rest_joints, mesh.weights)
     flexion = flexion_axes(mesh.rest_joints, side)
+    labels = palm_finger_labels(mesh.template, mesh.rest_joints, mesh.weights, side)
     if pca is None and side == "left":
         raise ValueError("the left hand's PCA basis is the mirror of the right hand's: pass it")
     components, mean = pca if pca is not None else synthetic_grasp_pca(mesh.rest_joints)
@@ -245,6 +254,7 @@ def anny_hand_from_rig(
         pca_components=components,
         pca_mean=mean,
         flexion_axes=flexion,
+        part_labels=labels,
         uv=rig["uv"],
         uv_faces=rig["uv_faces"],
     )
@@ -264,6 +274,21 @@ def fingertip_vertices(verts: np.ndarray, joints: np.ndarray, weights: np.ndarra
         reach = (verts[candidates] - joints[distal]) @ direction
         tips.append(candidates[np.argmax(reach)])
     return np.array(tips)
+
+
+def palm_finger_labels(verts: np.ndarray, joints: np.ndarray, weights: np.ndarray, side: str) -> np.ndarray:
+    """(V,) palm or fingers label (FORMAT.md) of rest vertices, from (V, 16) MANO-joint weights.
+
+    A vertex belongs to the fingers when its largest weight is on a finger joint and it lies past
+    the plane through that finger's first joint normal to the finger's first segment (Anny's
+    proximal finger bones weigh most on the skin of the palm up to the wrist); otherwise to the palm.
+    """
+    dominant = weights.argmax(axis=1)
+    fingers = dominant != 0
+    for chain in FINGER_JOINTS.values():
+        start, direction = joints[chain[0]], joints[chain[1]] - joints[chain[0]]
+        fingers &= ~(np.isin(dominant, chain) & ((verts - start) @ direction <= 0))
+    return np.where(fingers, FINGERS_LABEL[side], PALM_LABEL[side]).astype(np.uint8)
 
 
 def palm_frame(joints: np.ndarray, side: str) -> tuple[np.ndarray, np.ndarray]:

@@ -18,7 +18,7 @@ import numpy as np
 import scipy.sparse
 
 from obman_gen.errors import ObmanError
-from obman_gen.models.hand import MANO_PARENTS, HandModel, flexion_axes
+from obman_gen.models.hand import MANO_PARENTS, HandModel, flexion_axes, palm_finger_labels
 from obman_gen.models.kinematics import SkinnedMesh, check_parents
 
 
@@ -162,9 +162,19 @@ MANO_TIP_VERTEX_IDS = np.array([745, 317, 444, 556, 673])
 
 
 def load_mano_hand(mano_dir: Path, side: str) -> HandModel:
-    """The MANO hand of ``side`` from ``mano_dir/MANO_RIGHT.pkl`` or ``MANO_LEFT.pkl``."""
+    """The MANO hand of ``side`` from ``mano_dir/MANO_RIGHT.pkl`` or ``MANO_LEFT.pkl``.
+
+    As in the common MANO layers, the left hand's shape directions are mirrored (x negated) when
+    they equal the right file's, a known defect of the released MANO_LEFT.pkl.
+    """
     path = Path(mano_dir) / MANO_FILES[side]
     data = read_model_file(path, SMPL_FAMILY_KEYS + ("hands_components", "hands_mean"))
+    right_path = Path(mano_dir) / MANO_FILES["right"]
+    if side == "left" and right_path.is_file():
+        # The released MANO_LEFT.pkl holds the right hand's shape directions: mirror them in x.
+        right_dirs = read_model_file(right_path, ("shapedirs",))["shapedirs"]
+        if np.array_equal(right_dirs, data["shapedirs"]):
+            data["shapedirs"] = data["shapedirs"] * np.array([-1.0, 1.0, 1.0])[None, :, None]
     mesh = smpl_family_mesh(data, path, num_joints=16)
     if not np.array_equal(mesh.parents, MANO_PARENTS):
         raise ObmanError(f"{path}: kinematic tree {mesh.parents.tolist()} is not MANO's")
@@ -177,4 +187,5 @@ def load_mano_hand(mano_dir: Path, side: str) -> HandModel:
         pca_components=np.asarray(data["hands_components"], dtype=np.float64),
         pca_mean=np.asarray(data["hands_mean"], dtype=np.float64).ravel(),
         flexion_axes=flexion_axes(mesh.rest_joints, side),
+        part_labels=palm_finger_labels(mesh.template, mesh.rest_joints, mesh.weights, side),
     )
