@@ -98,7 +98,8 @@ class Grasp:
 class SearchResult:
     grasps: list                     # kept, sorted by G (best first)
     evaluated: list = field(default_factory=list)  # one stats row per evaluated hand pose
-    seconds: float = 0.0
+    seconds: float = 0.0             # wall clock
+    cpu_seconds: float = 0.0         # this process's CPU time (one core; robust to a busy machine)
 
 
 class GraspSearch:
@@ -331,7 +332,7 @@ class GraspSearch:
         return best
 
     def run(self, seed: int) -> SearchResult:
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         log: list = []
         starts = []
         for c in range(self.p.candidates):
@@ -360,7 +361,7 @@ class GraspSearch:
             g.max_penetration_m = float(max(0.0, -exact.min())) if len(exact) else 0.0
             if g.max_penetration_m <= self.p.max_penetration_mm * 1e-3:
                 kept.append(g)
-        return SearchResult(kept, log, time.perf_counter() - t0)
+        return SearchResult(kept, log, time.perf_counter() - t0, time.process_time() - c0)
 
 
 def stats_row(g: Grasp | None, candidate: int, step: int) -> dict:

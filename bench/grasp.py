@@ -1,0 +1,123 @@
+"""Grasp search benchmark: candidates evaluated per second, seconds per object, grasp statistics.
+
+    python bench/grasp.py                       # built-in Anny hand, 2 procedural models per category
+    python bench/grasp.py --catalog out/objects/catalog.jsonl --per-class 0
+
+Without a catalog it builds its own small set: procedural models of the nine ObMan categories at
+the recipe's default scale (bounding-box diagonal 0.2 m), watertighted on a coarse grid (offset
+1.5 mm; enough for grasping), cached under --work. Timings are this process's CPU time (one core),
+which stays meaningful on a busy machine; wall time is printed too. Prints figures, asserts nothing.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+from pathlib import Path
+from types import SimpleNamespace
+
+import numpy as np
+import trimesh
+
+from obman_gen.grasps import build_grasps
+
+CATEGORIES = ("bottle", "bowl", "can", "jar", "knife", "cellphone", "camera", "remote", "mug")
+
+
+def procedural_catalog(work: Path, per_class: int, seed: int, scale: float) -> list[dict]:
+    from obman_gen.objects.procedural import build_model, model_id
+    from obman_gen.objects.synsets import class_folder
+    from obman_gen.objects.watertight import WatertightParams, make_watertight
+    from obman_gen.seeds import stage_rng
+
+    entries = []
+    for category in CATEGORIES:
+        for k in range(per_class):
+            oid = model_id(category, k, seed)
+            path = work / "objects" / f"{class_folder(category)}_{oid}.ply"
+            meta = path.with_suffix(".json")
+            if not meta.is_file():
+                model = build_model(category, stage_rng(seed, "objects.procedural", category, k))
+                verts, faces, n = [], [], 0
+                for part in model.parts:
+                    verts.append(part.vertices)
+                    faces.append(part.faces + n)
+                    n += len(part.vertices)
+                v = np.concatenate(verts)
+                v = (v - 0.5 * (v.min(0) + v.max(0))) / np.linalg.norm(v.max(0) - v.min(0)) * scale
+                wt = make_watertight(v, np.concatenate(faces), np.random.default_rng(0),
+                                     WatertightParams(offset_m=0.0015, hole_close_m=0.003))
+                path.parent.mkdir(parents=True, exist_ok=True)
+                trimesh.Trimesh(wt.vertices, wt.faces, process=False).export(path)
+                meta.write_text(json.dumps({"com": wt.com.tolist(), "max_radius_m": wt.max_radius_m}))
+            m = json.loads(meta.read_text())
+            entries.append({"id": oid, "class_id": class_folder(category), "category": category, "split": "train",
+                            "watertight_path": str(path), "com": m["com"], "max_radius_m": m["max_radius_m"],
+                            "status": "ok"})
+    return entries
+
+
+def hand_model(kind: str):
+    if kind == "anny":
+        from obman_gen.models.hand import load_hand
+
+        return load_hand("anny", "right")
+    raise SystemExit(f"unknown hand {kind!r}")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--catalog", type=Path, help="catalog.jsonl of processed objects")
+    ap.add_argument("--per-class", type=int, default=2, help="objects per category (0 = all of the catalog)")
+    ap.add_argument("--candidates", type=int, default=64)
+    ap.add_argument("--anneal-steps", type=int, default=60)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--work", type=Path, default=Path("out/bench_grasp"))
+    args = ap.parse_args()
+
+    if args.catalog:
+        entries = [json.loads(line) for line in args.catalog.read_text().splitlines() if line.strip()]
+        if args.per_class:
+            by_class: dict[str, list] = {}
+            for e in entries:
+                by_class.setdefault(e["class_id"], []).append(e)
+            entries = [e for es in by_class.values() for e in es[: args.per_class]]
+        catalog_dir = args.catalog.parent
+    else:
+        entries = procedural_catalog(args.work, args.per_class, args.seed, 0.2)
+        catalog_dir = None
+    cfg = SimpleNamespace(keep=2, mu=0.4, contact_mm=0.2, merge_mm=3.0, max_penetration_mm=2.0,
+                          max_distal_flex_deg=94.0, palm_gamma=3.0, candidates=args.candidates,
+                          anneal_steps=args.anneal_steps, side="right")
+    out = args.work / f"grasps_c{args.candidates}_a{args.anneal_steps}_s{args.seed}"
+    summary = build_grasps(entries, hand_model("anny"), cfg, args.seed, out, progress=False, catalog_dir=catalog_dir)
+    rows = summary["rows"]
+    fresh = [r for r in rows if not r["cached"]]
+    category = {e["id"]: e.get("category", e["class_id"]) for e in entries}
+    for r in rows:
+        kept = r["kept_grasps"]
+        print(f"{category[r['object_id']]:>10} {r['object_id'][:8]} kept {r['kept']} fc {r['force_closure_kept']} "
+              f"N_p {[g['N_p'] for g in kept]} palm {[int(g['palm_contact']) for g in kept]} "
+              f"pen_mm {[round(g['max_penetration_mm'], 2) for g in kept]} cpu {r['cpu_seconds']:.1f}s wall {r['seconds']:.1f}s")
+    kept = [g for r in rows for g in r["kept_grasps"]]
+    ok = sum(r["force_closure_kept"] >= 2 for r in rows)
+    print(f"budget: {args.candidates} candidates + annealing {args.anneal_steps} steps on the best 2 x keep candidates")
+    print(f"objects with 2 force-closure grasps: {ok}/{len(rows)} ({100 * ok / max(1, len(rows)):.0f}%), "
+          f"failed {summary['failed']} {summary['errors'] or ''}")
+    if kept:
+        print(f"kept grasps: {len(kept)}, max penetration {max(g['max_penetration_mm'] for g in kept):.2f} mm, "
+              f"median N_p {statistics.median(g['N_p'] for g in kept)}, "
+              f"palm in contact {100 * sum(g['palm_contact'] for g in kept) / len(kept):.0f}%")
+    if fresh:
+        evals = sum(r["evaluated"] for r in fresh)
+        cpu = sum(r["cpu_seconds"] for r in fresh)
+        print(f"candidates evaluated per CPU second: {evals / cpu:.1f}; median CPU seconds per object (top 2): "
+              f"{statistics.median(r['cpu_seconds'] for r in fresh):.1f} "
+              f"(wall {statistics.median(r['seconds'] for r in fresh):.1f})")
+    else:
+        print("all objects cached: delete the output folder to time the search")
+
+
+if __name__ == "__main__":
+    main()
