@@ -1,0 +1,342 @@
+"""The processed object catalog: every model of a ShapeNet-layout folder, watertight and measured.
+
+`build_catalog(cfg, seed, out_dir)` writes
+
+    out_dir/catalog.jsonl                 one JSON line per object (fields of CatalogEntry)
+    out_dir/watertight/<class>/<id>.ply   the watertight mesh of each "ok" object
+    out_dir/cache/<class>/<id>.json       the per-object result, keyed by its inputs
+    out_dir/procedural_shapenet/          the built-in models (source = procedural, or primitives)
+
+Frames and scale (the rule): the raw file `raw_path` holds unit-normalised vertices (ShapeNetCore.v2:
+bounding-box centred, diagonal 1). The object used everywhere is `raw vertices * scale` (metres);
+the watertight mesh is saved in exactly that frame, so the `affine_transform` that places the object
+maps the raw file's vertices through `scale` and then the object pose, and the same pose places the
+watertight mesh (which is already scaled). `com` and `max_radius_m` are in that frame too.
+
+A rerun is instant: each object's entry is cached under a key made of the content hashes of its
+OBJ and MTL, the names and sizes of its textures, and every setting that changes the result.
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import hashlib
+import json
+import os
+import time
+from collections import Counter
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import trimesh
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+from tqdm import tqdm
+
+from obman_gen.errors import ObmanError
+from obman_gen.objects.objfile import read_obj
+from obman_gen.objects.procedural import write_procedural_shapenet
+from obman_gen.objects.synsets import CATEGORY_SYNSETS, PRIMITIVES, class_folder
+from obman_gen.objects.watertight import WatertightParams, make_watertight
+from obman_gen.seeds import SPLITS, stage_rng
+
+CATALOG_VERSION = 1
+OBJ_NAME = "model_normalized.obj"
+
+
+@dataclass
+class CatalogEntry:
+    id: str
+    class_id: str                 # ShapeNet synset id (primitives: their name)
+    split: str
+    raw_path: str                 # absolute path of model_normalized.obj (textured, unit-normalised)
+    watertight_path: str          # absolute path of the watertight .ply (metres, raw * scale); "" if rejected
+    scale: float
+    volume_cm3: float
+    hausdorff_mm: float           # symmetric, visible surfaces, at the scaled size
+    raw_parts: int                # connected parts of the raw mesh (after welding equal positions)
+    seconds: float                # watertighting time (reading and measuring included)
+    status: str                   # "ok" or "rejected"
+    error: str                    # why it was rejected: names the file, the problem and what to do
+    com: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    max_radius_m: float = 0.0     # largest distance from com to a watertight vertex
+    category: str = ""
+    error_kind: str = ""          # short tag of the error, for summaries
+    raw_faces: int = 0
+    watertight_faces: int = 0
+    watertight_parts: int = 0
+    has_uv: bool = False
+    textures: list[str] = field(default_factory=list)
+    wt_to_raw_mm: float = 0.0
+    raw_to_wt_mm: float = 0.0
+    hidden_fraction: float = 0.0  # share of raw surface samples inside the solid (internal faces)
+    offset_mm: float = 0.0        # the watertight surface lies this far outside the raw surface
+    extents_m: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    cache_key: str = ""
+
+
+def load_catalog(path: str | Path) -> list[CatalogEntry]:
+    """Entries of a catalog.jsonl (or of the catalog.jsonl inside a folder)."""
+    path = Path(path)
+    if path.is_dir():
+        path = path / "catalog.jsonl"
+    if not path.is_file():
+        raise ObmanError(f"{path}: no object catalog here; build it with `obman-gen objects build`")
+    names = {f.name for f in dataclasses.fields(CatalogEntry)}
+    entries = []
+    for lineno, line in enumerate(path.read_text().splitlines(), 1):
+        if not line.strip():
+            continue
+        try:
+            row = json.loads(line)
+            entries.append(CatalogEntry(**{k: v for k, v in row.items() if k in names}))
+        except (json.JSONDecodeError, TypeError) as exc:
+            raise ObmanError(f"{path}: line {lineno} is not a catalog entry ({exc}); rebuild the catalog "
+                             "with `obman-gen objects build`") from exc
+    return entries
+
+
+# ---------------------------------------------------------------- models and splits
+
+@dataclass(frozen=True)
+class ModelRef:
+    category: str
+    class_id: str
+    model_id: str
+    obj_path: Path
+
+
+def list_models(root: Path, categories, per_class: int = 0) -> list[ModelRef]:
+    """Models of the given categories under a ShapeNet-layout root, sorted by id; at most per_class
+    per category (the first by id) when per_class > 0."""
+    root = Path(root)
+    refs = []
+    for category in categories:
+        folder = root / class_folder(category)
+        if not folder.is_dir():
+            raise ObmanError(f"{folder}: no folder for category {category!r} under the ShapeNet root "
+                             f"{root}; check objects.shapenet_root or drop the category from objects.categories")
+        ids = sorted(p.name for p in folder.iterdir() if p.is_dir())
+        if per_class > 0:
+            ids = ids[:per_class]
+        refs += [ModelRef(category, folder.name, i, folder / i / "models" / OBJ_NAME) for i in ids]
+    return refs
+
+
+def _split_rank(class_id: str, model_id: str) -> str:
+    return hashlib.sha256(f"{class_id}/{model_id}".encode()).hexdigest()
+
+
+def default_splits(refs: list[ModelRef]) -> dict[tuple[str, str], str]:
+    """Deterministic splits by model id, per class: ~15% val, ~15% test (at least one each from 3
+    models on), the rest train; ranks come from a hash of (class, id), so they do not depend on order."""
+    out = {}
+    by_class: dict[str, list[str]] = {}
+    for r in refs:
+        by_class.setdefault(r.class_id, []).append(r.model_id)
+    for class_id, ids in by_class.items():
+        ranked = sorted(ids, key=lambda i: _split_rank(class_id, i))
+        n = len(ranked)
+        n_held = max(1, round(0.15 * n)) if n >= 3 else 0
+        for k, model in enumerate(ranked):
+            out[(class_id, model)] = "val" if k < n_held else "test" if k < 2 * n_held else "train"
+    return out
+
+
+def read_split_csv(path: Path) -> dict[tuple[str, str], str]:
+    """An ObMan-style split file: rows of (class, id, split); class is a synset id or a category
+    name; a header row is allowed."""
+    path = Path(path)
+    if not path.is_file():
+        raise ObmanError(f"{path}: objects.split_csv not found; fix the path or leave it empty")
+    out = {}
+    with path.open(newline="") as f:
+        for lineno, row in enumerate(csv.reader(f), 1):
+            row = [c.strip() for c in row]
+            if not row or not any(row) or row[0].startswith("#"):
+                continue
+            if len(row) < 3:
+                raise ObmanError(f"{path}: line {lineno}: expected 'class, id, split', got {row}")
+            cls, model, split = row[:3]
+            if lineno == 1 and split.lower() not in SPLITS:
+                continue                                           # header
+            if split not in SPLITS:
+                raise ObmanError(f"{path}: line {lineno}: split {split!r} is not one of {', '.join(SPLITS)}")
+            out[(CATEGORY_SYNSETS.get(cls, cls), model)] = split
+    return out
+
+
+# ---------------------------------------------------------------- one object
+
+def _file_digest(path: Path) -> str:
+    h = hashlib.sha256()
+    with path.open("rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def _inputs_key(ref: ModelRef, cfg, params: WatertightParams) -> str:
+    """Hash of everything an object's entry depends on (its files' contents and the settings)."""
+    parts = [f"catalog v{CATALOG_VERSION}", repr(params), repr(float(cfg.scale)),
+             repr(float(cfg.hausdorff_max_mm)), repr(int(cfg.max_faces))]
+    folder = ref.obj_path.parent
+    for p in [ref.obj_path, *sorted(folder.glob("*.mtl"))]:
+        parts.append(f"{p.name}:{_file_digest(p) if p.is_file() else 'missing'}")
+    images = folder.parent / "images"
+    if images.is_dir():
+        parts += [f"{p.name}:{p.stat().st_size}" for p in sorted(images.iterdir())]
+    return hashlib.sha256("\n".join(parts).encode()).hexdigest()
+
+
+def count_raw_parts(vertices: np.ndarray, faces: np.ndarray) -> int:
+    """Connected parts of a triangle soup, after welding vertices at equal positions."""
+    _, inverse = np.unique(np.round(vertices, 9), axis=0, return_inverse=True)
+    welded = inverse.reshape(-1)[faces]
+    edges = np.concatenate([welded[:, [0, 1]], welded[:, [1, 2]]])
+    n = int(inverse.max()) + 1
+    graph = coo_matrix((np.ones(len(edges)), (edges[:, 0], edges[:, 1])), shape=(n, n))
+    _, labels = connected_components(graph, directed=False)
+    return int(len(np.unique(labels[welded[:, 0]])))
+
+
+def _write_ply_atomic(path: Path, vertices: np.ndarray, faces: np.ndarray) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(f".tmp{os.getpid()}.ply")
+    trimesh.Trimesh(vertices, faces, process=False).export(tmp)
+    os.replace(tmp, path)
+
+
+def process_model(ref: ModelRef, cfg, out_dir: Path, params: WatertightParams) -> CatalogEntry:
+    """Watertight and measure one model; every user-caused problem becomes a rejected entry."""
+    start = time.perf_counter()
+    entry = CatalogEntry(id=ref.model_id, class_id=ref.class_id, split="", raw_path=str(ref.obj_path.resolve()),
+                         watertight_path="", scale=float(cfg.scale), volume_cm3=0.0, hausdorff_mm=0.0,
+                         raw_parts=0, seconds=0.0, status="rejected", error="", category=ref.category,
+                         offset_mm=params.offset_m * 1e3)
+    try:
+        raw = read_obj(ref.obj_path, cfg.max_faces)
+        entry.raw_faces, entry.has_uv = len(raw.faces), raw.has_uv
+        entry.textures = [str(p.resolve()) for p in raw.texture_paths]
+        entry.raw_parts = count_raw_parts(raw.vertices, raw.faces)
+        rng = stage_rng(0, "objects.watertight", ref.class_id, ref.model_id)
+        wt = make_watertight(raw.vertices * cfg.scale, raw.faces, rng, params)
+        entry.volume_cm3 = wt.volume_m3 * 1e6
+        entry.hausdorff_mm = wt.hausdorff_m * 1e3
+        entry.wt_to_raw_mm, entry.raw_to_wt_mm = wt.wt_to_raw_m * 1e3, wt.raw_to_wt_m * 1e3
+        entry.hidden_fraction = wt.hidden_fraction
+        entry.com, entry.max_radius_m = [float(c) for c in wt.com], wt.max_radius_m
+        entry.watertight_faces, entry.watertight_parts = len(wt.faces), wt.parts
+        entry.extents_m = [float(e) for e in np.ptp(wt.vertices, axis=0)]
+        if entry.hausdorff_mm > cfg.hausdorff_max_mm:
+            entry.error_kind = "hausdorff"
+            entry.error = (f"{ref.obj_path}: watertight mesh is {entry.hausdorff_mm:.2f} mm from the raw mesh, "
+                           f"more than objects.hausdorff_max_mm = {cfg.hausdorff_max_mm}; the model probably has "
+                           "holes wider than a few mm or gaps between parts; repair it or raise the bound")
+        else:
+            path = out_dir / "watertight" / ref.class_id / f"{ref.model_id}.ply"
+            _write_ply_atomic(path, wt.vertices, wt.faces)
+            entry.watertight_path, entry.status = str(path.resolve()), "ok"
+    except ObmanError as exc:
+        entry.error, entry.error_kind = str(exc), getattr(exc, "kind", "error")
+        if not entry.error.startswith(str(ref.obj_path)):
+            entry.error = f"{ref.obj_path}: {entry.error}"
+    except Exception as exc:  # noqa: BLE001 - no object may crash the batch (KeyboardInterrupt still stops it)
+        entry.error_kind = "unexpected"
+        entry.error = (f"{ref.obj_path}: unexpected {type(exc).__name__}: {exc}; the model was skipped, "
+                       "please report it")
+    entry.seconds = time.perf_counter() - start
+    return entry
+
+
+def _cached_entry(ref: ModelRef, cfg, out_dir: Path, params: WatertightParams) -> tuple[CatalogEntry, bool]:
+    cache = out_dir / "cache" / ref.class_id / f"{ref.model_id}.json"
+    try:
+        key = _inputs_key(ref, cfg, params)
+    except OSError as exc:
+        key = f"unreadable:{exc}"
+    if cache.is_file():
+        try:
+            stored = json.loads(cache.read_text())
+            entry = CatalogEntry(**stored)
+            if entry.cache_key == key and (entry.status != "ok" or Path(entry.watertight_path).is_file()):
+                return entry, True
+        except (json.JSONDecodeError, TypeError):
+            pass
+    entry = process_model(ref, cfg, out_dir, params)
+    entry.cache_key = key
+    cache.parent.mkdir(parents=True, exist_ok=True)
+    tmp = cache.with_suffix(f".tmp{os.getpid()}")
+    tmp.write_text(json.dumps(dataclasses.asdict(entry)))
+    os.replace(tmp, cache)
+    return entry, False
+
+
+# ---------------------------------------------------------------- the catalog
+
+DEFAULT_PROCEDURAL_PER_CLASS = 20
+
+
+def model_refs(cfg, seed: int, out_dir: Path) -> list[ModelRef]:
+    """The models a config names: the ShapeNet root's or the built-in procedural ones (written
+    under out_dir/procedural_shapenet when missing), plus the requested primitives."""
+    categories = tuple(c for c in cfg.categories)
+    primitives = tuple(cfg.primitives)
+    for name in primitives:
+        if name not in PRIMITIVES:
+            raise ObmanError(f"objects.primitives: unknown primitive {name!r}; choose from {', '.join(PRIMITIVES)}")
+    for name in categories:
+        if name not in CATEGORY_SYNSETS:
+            raise ObmanError(f"objects.categories: unknown category {name!r}; choose from {', '.join(CATEGORY_SYNSETS)}")
+    generated = out_dir / "procedural_shapenet"
+    n = cfg.per_class if cfg.per_class > 0 else DEFAULT_PROCEDURAL_PER_CLASS
+    if cfg.source == "procedural":
+        write_procedural_shapenet(generated, categories, n, seed, primitives)
+        return list_models(generated, categories + primitives, n)
+    if cfg.source != "shapenet":
+        raise ObmanError(f"objects.source: {cfg.source!r} is not 'procedural' or 'shapenet'")
+    if not cfg.shapenet_root or not Path(cfg.shapenet_root).is_dir():
+        raise ObmanError(f"objects.shapenet_root: {cfg.shapenet_root!r} is not a folder; point it at "
+                         "ShapeNetCore.v2 (the folder holding the synset folders)")
+    refs = list_models(Path(cfg.shapenet_root), categories, cfg.per_class)
+    if primitives:
+        write_procedural_shapenet(generated, (), n, seed, primitives)
+        refs += list_models(generated, primitives, n)
+    return refs
+
+
+def build_catalog(cfg, seed: int, out_dir: Path, progress: bool = True,
+                  params: WatertightParams = WatertightParams()) -> list[CatalogEntry]:
+    """Build (or reuse) the processed catalog of an ObjectsConfig-like `cfg`; writes catalog.jsonl."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    start = time.perf_counter()
+    refs = model_refs(cfg, seed, out_dir)
+    splits = read_split_csv(Path(cfg.split_csv)) if cfg.split_csv else default_splits(refs)
+    unlisted = [r for r in refs if (r.class_id, r.model_id) not in splits]
+    refs = [r for r in refs if (r.class_id, r.model_id) in splits]
+    entries, cached = [], 0
+    for ref in tqdm(refs, desc="objects", unit="obj", disable=not progress):
+        entry, hit = _cached_entry(ref, cfg, out_dir, params)
+        entry.split = splits[(ref.class_id, ref.model_id)]
+        entries.append(entry)
+        cached += hit
+    tmp = out_dir / f"catalog.jsonl.tmp{os.getpid()}"
+    tmp.write_text("".join(json.dumps(dataclasses.asdict(e)) + "\n" for e in entries))
+    os.replace(tmp, out_dir / "catalog.jsonl")
+    if progress:
+        print(summary_line(entries, cached, len(unlisted), time.perf_counter() - start, out_dir))
+    return entries
+
+
+def summary_line(entries: list[CatalogEntry], cached: int, unlisted: int, seconds: float, out_dir: Path) -> str:
+    ok = [e for e in entries if e.status == "ok"]
+    why = Counter(e.error_kind for e in entries if e.status != "ok")
+    reasons = ", ".join(f"{n} {k}" for k, n in why.most_common())
+    hd = np.median([e.hausdorff_mm for e in ok]) if ok else float("nan")
+    secs = np.median([e.seconds for e in ok]) if ok else float("nan")
+    return (f"objects: {len(ok)} ok, {len(entries) - len(ok)} rejected{f' ({reasons})' if reasons else ''}"
+            f"{f', {unlisted} not in the split file' if unlisted else ''}; {cached} from cache; median "
+            f"Hausdorff {hd:.2f} mm, median {secs:.2f} s/object; {seconds:.1f} s -> {out_dir / 'catalog.jsonl'}")

@@ -1,0 +1,213 @@
+"""Wavefront OBJ + MTL: a strict reader that says what is wrong with a file, and a writer.
+
+The reader keeps the geometry as written (no welding, no repair): vertex positions, triangles
+(polygons fan-triangulated) and whether texture coordinates are present. It checks the material
+library and the texture images the file relies on, since the renderer needs them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from obman_gen.errors import ObmanError
+
+
+class MeshFileError(ObmanError):
+    """A raw object file that cannot be used; the message names the file, the problem and the fix.
+
+    `kind` is a short tag for summaries: empty, too_many_faces, not_mesh, truncated, nan,
+    missing_mtl, missing_texture, missing_file.
+    """
+
+    def __init__(self, message: str, kind: str):
+        super().__init__(message)
+        self.kind = kind
+
+
+@dataclass
+class RawMesh:
+    """Geometry of one OBJ file as written, plus the files it references."""
+
+    path: Path
+    vertices: np.ndarray          # (V, 3) float64, file units
+    faces: np.ndarray             # (F, 3) int64, triangles
+    has_uv: bool
+    mtl_paths: list[Path] = field(default_factory=list)
+    texture_paths: list[Path] = field(default_factory=list)
+
+
+def count_faces(data: bytes) -> int:
+    """Number of face records ('f ...' lines) in OBJ bytes, without parsing them."""
+    return data.count(b"\nf ") + data.count(b"\nf\t") + int(data[:2] in (b"f ", b"f\t"))
+
+
+def _fail(path: Path, what: str, fix: str, kind: str) -> MeshFileError:
+    return MeshFileError(f"{path}: {what}; {fix}", kind)
+
+
+def read_obj(path: Path, max_faces: int) -> RawMesh:
+    """Read an OBJ file, raising MeshFileError (naming file, problem, remedy) when it is unusable."""
+    path = Path(path)
+    if not path.is_file():
+        raise _fail(path, "file not found", "check the ShapeNet root and the model folder", "missing_file")
+    data = path.read_bytes()
+    if not data.strip():
+        raise _fail(path, "file is empty", "re-download or re-export the model, or delete its folder", "empty")
+    n_face_records = count_faces(data)
+    if n_face_records > max_faces:
+        raise _fail(path, f"{n_face_records} faces, more than objects.max_faces = {max_faces}",
+                    "decimate the mesh or raise objects.max_faces", "too_many_faces")
+    if b"\0" in data[:65536]:
+        raise _fail(path, "binary data, not a text OBJ mesh", "point the catalog at Wavefront OBJ files", "not_mesh")
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError:
+        try:
+            text = data.decode("latin-1")
+        except UnicodeDecodeError as exc:  # pragma: no cover - latin-1 decodes any byte
+            raise _fail(path, f"undecodable text ({exc})", "re-export the mesh as ASCII OBJ", "not_mesh") from exc
+    return _parse_obj(path, text)
+
+
+def _parse_obj(path: Path, text: str) -> RawMesh:
+    positions: list[str] = []
+    n_uv = 0
+    tris: list[tuple[int, int, int]] = []
+    uv_used = False
+    mtllibs: list[tuple[int, str]] = []
+    lines = text.split("\n")
+    truncated_hint = "the file looks truncated or corrupt: re-download or re-export it"
+    for lineno, line in enumerate(lines, 1):
+        if not line or line[0] == "#":
+            continue
+        parts = line.split()
+        if not parts:
+            continue
+        tag = parts[0]
+        if tag == "v":
+            if len(parts) < 4:
+                raise _fail(path, f"line {lineno}: incomplete vertex record {line.strip()!r}", truncated_hint, "truncated")
+            positions.append(" ".join(parts[1:4]))
+        elif tag == "vt":
+            n_uv += 1
+        elif tag == "f":
+            if len(parts) < 4:
+                raise _fail(path, f"line {lineno}: face record with fewer than 3 vertices {line.strip()!r}",
+                            truncated_hint, "truncated")
+            n_v = len(positions)
+            idx = []
+            for token in parts[1:]:
+                fields = token.split("/")
+                try:
+                    vi = int(fields[0])
+                    if len(fields) > 1 and fields[1]:
+                        ti = int(fields[1])
+                        uv_used = True
+                        if not (1 <= ti <= n_uv or -n_uv <= ti <= -1):
+                            raise _fail(path, f"line {lineno}: face uses texture coordinate {ti} but "
+                                        f"only {n_uv} are defined before it", truncated_hint, "truncated")
+                except ValueError as exc:
+                    raise _fail(path, f"line {lineno}: unreadable face record {line.strip()!r}",
+                                truncated_hint, "truncated") from exc
+                if vi < 0:
+                    vi = n_v + vi + 1
+                if not 1 <= vi <= n_v:
+                    raise _fail(path, f"line {lineno}: face uses vertex {fields[0]} but only {n_v} "
+                                f"are defined before it", truncated_hint, "truncated")
+                idx.append(vi - 1)
+            for k in range(1, len(idx) - 1):
+                tris.append((idx[0], idx[k], idx[k + 1]))
+        elif tag == "mtllib":
+            mtllibs.append((lineno, line.strip()[len("mtllib"):].strip()))
+    if not positions or not tris:
+        raise _fail(path, f"no {'vertex' if not positions else 'face'} records ('v'/'f' lines): "
+                    "not an OBJ mesh", "replace it with the model's OBJ file or delete the model folder", "not_mesh")
+    try:
+        vertices = np.array(" ".join(positions).split(), dtype=np.float64).reshape(-1, 3)
+    except ValueError as exc:
+        raise _fail(path, f"unreadable vertex coordinates ({exc})", truncated_hint, "truncated") from exc
+    bad = ~np.isfinite(vertices).all(axis=1)
+    if bad.any():
+        raise _fail(path, f"{int(bad.sum())} vertices have NaN or infinite coordinates (first: vertex "
+                    f"{int(np.argmax(bad)) + 1})", "repair or re-export the mesh", "nan")
+    mtl_paths, texture_paths = _check_materials(path, mtllibs)
+    return RawMesh(path=path, vertices=vertices, faces=np.array(tris, dtype=np.int64),
+                   has_uv=uv_used, mtl_paths=mtl_paths, texture_paths=texture_paths)
+
+
+def _check_materials(path: Path, mtllibs: list[tuple[int, str]]) -> tuple[list[Path], list[Path]]:
+    """The material libraries and texture images an OBJ references; all must exist."""
+    if not mtllibs:
+        raise _fail(path, "no material library ('mtllib' line)",
+                    "the renderer needs the model's .mtl: restore it next to the OBJ", "missing_mtl")
+    mtl_paths, texture_paths = [], []
+    for lineno, name in mtllibs:
+        mtl = path.parent / name
+        if not mtl.is_file():
+            raise _fail(path, f"line {lineno}: material library {name!r} is missing ({mtl})",
+                        "restore the model's .mtl file or delete the model folder", "missing_mtl")
+        mtl_paths.append(mtl)
+        for mtl_lineno, line in enumerate(mtl.read_text(errors="replace").split("\n"), 1):
+            parts = line.split()
+            if parts and parts[0].lower().startswith("map_") and len(parts) > 1:
+                image = (mtl.parent / parts[-1].replace("\\", "/"))
+                if not image.is_file() or image.stat().st_size == 0:
+                    raise MeshFileError(
+                        f"{mtl}: line {mtl_lineno}: texture {parts[-1]!r} is missing or empty ({image}); "
+                        "restore the model's images/ folder or delete the model folder", "missing_texture")
+                if image not in texture_paths:
+                    texture_paths.append(image)
+    return mtl_paths, texture_paths
+
+
+@dataclass
+class TexturedPart:
+    """One part of a model to write: triangles over positions, with per-corner UVs and a material."""
+
+    vertices: np.ndarray          # (V, 3)
+    faces: np.ndarray             # (F, 3) indices into vertices
+    uvs: np.ndarray               # (T, 2)
+    face_uvs: np.ndarray          # (F, 3) indices into uvs
+    material: str
+
+
+@dataclass
+class Material:
+    name: str
+    diffuse: tuple[float, float, float]
+    texture: str | None = None    # path relative to the .mtl, e.g. ../images/texture0.jpg
+    specular: float = 0.2
+    shininess: float = 30.0
+
+
+def write_obj(path: Path, parts: list[TexturedPart], mtl_name: str) -> None:
+    """Write parts as one OBJ (one 'g' group per part) referencing the material library mtl_name."""
+    out = [f"# obman-gen procedural model\nmtllib {mtl_name}\n"]
+    v_base = t_base = 0
+    for k, part in enumerate(parts):
+        out.append(f"g part{k}\nusemtl {part.material}\n")
+        out.append("".join(f"v {x:.6f} {y:.6f} {z:.6f}\n" for x, y, z in part.vertices))
+        out.append("".join(f"vt {u:.5f} {v:.5f}\n" for u, v in part.uvs))
+        fv = part.faces + v_base + 1
+        ft = part.face_uvs + t_base + 1
+        out.append("".join(f"f {a}/{d} {b}/{e} {c}/{f}\n" for (a, b, c), (d, e, f) in zip(fv, ft)))
+        v_base += len(part.vertices)
+        t_base += len(part.uvs)
+    path.write_text("".join(out))
+
+
+def write_mtl(path: Path, materials: list[Material]) -> None:
+    out = []
+    for m in materials:
+        r, g, b = m.diffuse
+        out.append(f"newmtl {m.name}\nKa 0.1 0.1 0.1\nKd {r:.4f} {g:.4f} {b:.4f}\n"
+                   f"Ks {m.specular:.3f} {m.specular:.3f} {m.specular:.3f}\nNs {m.shininess:.1f}\n"
+                   "d 1.0\nillum 2\n")
+        if m.texture:
+            out.append(f"map_Kd {m.texture}\n")
+        out.append("\n")
+    path.write_text("".join(out))
+

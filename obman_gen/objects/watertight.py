@@ -1,0 +1,210 @@
+"""Watertighting: any triangle soup -> one closed 2-manifold (manifold3d), with its error.
+
+The rule (documented for users of the catalog): the watertight solid is the union of
+  - every point within `offset` of the raw surface (this thickens open sheets, thin blades and
+    walls, so nothing thin is lost), and
+  - every point enclosed by that thickened surface once holes narrower than about `hole_close`
+    are closed (interiors of closed parts; internal, duplicate and flipped faces do not matter
+    because only distances to the surface are used, never face orientation).
+So the watertight surface lies `offset` outside the raw surface, in the same frame and units
+as the vertices passed in. It is computed on a regular grid of spacing h = 1.67 offset, as the
+zero level set of (exact distance - offset) near the surface and +-h elsewhere, extracted by
+marching cubes, checked and simplified by manifold3d. The inside/outside split is a 6-connected
+flood fill from the grid border, which the band within `offset` of the surface (thicker than h,
+so without 6-tunnels) cannot cross: closed thin walls keep their inside.
+
+The reported Hausdorff distance is symmetric between the visible surfaces: from watertight
+surface samples to the raw mesh, and from raw surface samples to the watertight mesh, except raw
+samples lying deeper than offset + 2 h inside the watertight solid (internal faces, hidden by
+construction); their share is reported as `hidden_fraction`. Raw samples count as visible when a grid node outside the solid
+lies within offset + h / 2 of them.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import manifold3d
+import numpy as np
+from scipy import ndimage
+from scipy.spatial import cKDTree
+from skimage import measure
+
+from obman_gen.errors import ObmanError
+from obman_gen.objects.distance import SurfaceDistance, face_areas, sample_surface
+
+
+class WatertightError(ObmanError):
+    """A mesh that cannot be made into a usable solid; `kind`: degenerate, flat, too_large, failed."""
+
+    def __init__(self, message: str, kind: str):
+        super().__init__(message)
+        self.kind = kind
+
+
+@dataclass(frozen=True)
+class WatertightParams:
+    offset_m: float = 0.0006        # thickening of the raw surface (sets the grid, h = 1.67 offset)
+    hole_close_m: float = 0.0012    # holes narrower than about this are capped
+    simplify_m: float = 0.0001      # manifold3d simplification tolerance
+    samples_per_cell: float = 3.0   # raw surface samples per h^2 of area
+    hausdorff_samples: int = 20000  # samples per side for the reported Hausdorff distance
+    max_grid_nodes: int = 60_000_000
+    min_thickness_m: float = 1e-5   # flatter than this (smallest principal extent) = flat mesh
+
+    @property
+    def spacing_m(self) -> float:
+        return self.offset_m / 0.6
+
+
+@dataclass
+class WatertightMesh:
+    vertices: np.ndarray            # (V, 3) float64
+    faces: np.ndarray               # (F, 3) int64, outward oriented
+    volume_m3: float
+    com: np.ndarray                 # centre of mass (uniform density)
+    max_radius_m: float             # largest distance from com to a vertex
+    parts: int                      # connected components of the watertight mesh
+    hausdorff_m: float
+    wt_to_raw_m: float
+    raw_to_wt_m: float
+    hidden_fraction: float
+    grid_spacing_m: float
+    grid_nodes: int
+
+
+def _check_solid_input(vertices: np.ndarray, faces: np.ndarray, p: WatertightParams) -> np.ndarray:
+    """Reject flat or degenerate meshes; return the faces with non-zero area."""
+    if not np.isfinite(vertices).all():
+        raise WatertightError("vertices contain NaN or infinite values; repair the mesh", "nan")
+    areas = face_areas(vertices, faces)
+    keep = areas > 0
+    if not keep.any():
+        raise WatertightError("every face has zero area (degenerate mesh); replace the model",
+                              "degenerate")
+    used = vertices[np.unique(faces[keep])]
+    centred = used - used.mean(axis=0)
+    axes = np.linalg.svd(centred, full_matrices=False)[2]
+    extents = np.ptp(centred @ axes.T, axis=0)
+    if extents.min() < p.min_thickness_m:
+        raise WatertightError(f"flat mesh: all vertices lie within {extents.min() * 1e3:.4g} mm of a "
+                              f"plane (extents {', '.join(f'{e * 1e3:.3g}' for e in extents)} mm), so it "
+                              "has no volume to grasp; remove the model or give it thickness", "flat")
+    return faces[keep]
+
+
+def _grid_field(vertices, faces, rng, p: WatertightParams):
+    """Signed field on the grid (negative inside), its origin and spacing, and the raw distance."""
+    h = p.spacing_m
+    r = p.offset_m
+    pad = r + p.hole_close_m + 3 * h
+    lo = vertices.min(axis=0) - pad
+    shape = np.ceil((vertices.max(axis=0) + pad - lo) / h).astype(int) + 1
+    n_nodes = int(np.prod(shape))
+    if n_nodes > p.max_grid_nodes:
+        size = np.ptp(vertices, axis=0)
+        raise WatertightError(f"scaled size {size[0]:.3g} x {size[1]:.3g} x {size[2]:.3g} m needs "
+                              f"{n_nodes} grid nodes (limit {p.max_grid_nodes}); is the model unit-"
+                              "normalised and objects.scale right?", "too_large")
+    area = face_areas(vertices, faces).sum()
+    n_samples = int(min(max(area * p.samples_per_cell / h ** 2, 1000), 4_000_000))
+    samples, sample_faces = sample_surface(vertices, faces, n_samples, rng)
+    # Face centroids too, so that small faces always have a sample (exact distances rely on it).
+    samples = np.concatenate([samples, vertices[faces].mean(axis=1)])
+    sample_faces = np.concatenate([sample_faces, np.arange(len(faces))])
+    dist = SurfaceDistance(vertices, faces, samples, sample_faces)
+
+    # Surface cells (holding samples); nodes within offset + h of the surface are within 3 cells.
+    cells = np.rint((samples - lo) / h).astype(np.int64)
+    surface = np.zeros(shape, dtype=bool)
+    surface[cells[:, 0], cells[:, 1], cells[:, 2]] = True
+    band = ndimage.binary_dilation(surface, structure=np.ones((3, 3, 3), bool), iterations=3)
+    idx = np.nonzero(band)
+    nodes = lo + np.stack(idx, axis=1) * h
+    ud = dist.approximate(nodes, upper=max(r + 2 * h, p.hole_close_m + h))
+    refine = (ud > r - h) & (ud < r + h)
+    ud[refine] = dist.exact(nodes[refine])
+    field = np.full(shape, h, dtype=np.float32)
+    field[idx] = np.minimum(ud - r, h)
+
+    # Outside = reachable from the grid border through nodes farther than hole_close from the
+    # surface, grown back towards the surface through free nodes (never through the offset band).
+    far = np.ones(shape, dtype=bool)
+    far[idx] = ud > p.hole_close_m
+    labels, _ = ndimage.label(far)
+    border = np.unique(np.concatenate([labels[[0, -1]].ravel(), labels[:, [0, -1]].ravel(),
+                                       labels[:, :, [0, -1]].ravel()]))
+    outside = np.isin(labels, border[border > 0])
+    # The growth (6-connected) is blocked by the band within offset + h / 4 of the surface, which
+    # is thicker than h and so has no 6-tunnels, with a margin for distance errors; one last step
+    # then reaches the outer nodes of that margin.
+    steps = int(math.ceil(math.sqrt(3.0) * p.hole_close_m / h)) + 1
+    outside = ndimage.binary_dilation(outside, iterations=steps, mask=field > 0.25 * h)
+    outside |= ndimage.binary_dilation(outside) & (field > 0)
+    field[(field > 0) & ~outside] = -h
+    outer_nodes = lo + np.argwhere(outside & band) * h
+    return field, lo, h, dist, outer_nodes
+
+
+def _manifold_from_field(field: np.ndarray, lo: np.ndarray, h: float, p: WatertightParams):
+    verts, faces, _, _ = measure.marching_cubes(field, level=0.0, spacing=(h, h, h),
+                                                allow_degenerate=False)
+    verts = verts + lo
+    mesh = manifold3d.Mesh(vert_properties=np.ascontiguousarray(verts, dtype=np.float32),
+                           tri_verts=np.ascontiguousarray(faces, dtype=np.uint32))
+    solid = manifold3d.Manifold(mesh)
+    if solid.status() != manifold3d.Error.NoError:
+        raise WatertightError(f"marching cubes gave a non-manifold surface ({solid.status()}); "
+                              "report this mesh as a bug", "failed")
+    if solid.volume() < 0:
+        solid = manifold3d.Manifold(manifold3d.Mesh(
+            vert_properties=mesh.vert_properties, tri_verts=np.ascontiguousarray(faces[:, ::-1], np.uint32)))
+    return solid.simplify(p.simplify_m)
+
+
+def mass_properties(vertices: np.ndarray, faces: np.ndarray) -> tuple[float, np.ndarray]:
+    """Volume and centre of mass of a closed, outward-oriented triangle mesh (uniform density)."""
+    a, b, c = (vertices[faces[:, i]] for i in range(3))
+    vol6 = np.einsum("ij,ij->i", a, np.cross(b, c))
+    volume = vol6.sum() / 6.0
+    com = (vol6[:, None] * (a + b + c)).sum(axis=0) / (24.0 * volume)
+    return float(volume), com
+
+
+def make_watertight(vertices: np.ndarray, faces: np.ndarray, rng: np.random.Generator,
+                    params: WatertightParams = WatertightParams()) -> WatertightMesh:
+    """Watertight solid of a raw triangle mesh (metres), in the same frame; see the module doc."""
+    vertices = np.asarray(vertices, dtype=np.float64)
+    faces = _check_solid_input(vertices, np.asarray(faces, dtype=np.int64), params)
+    field, lo, h, raw_dist, outer_nodes = _grid_field(vertices, faces, rng, params)
+    solid = _manifold_from_field(field, lo, h, params)
+    out = solid.to_mesh64()
+    wv = np.asarray(out.vert_properties, dtype=np.float64)[:, :3]
+    wf = np.asarray(out.tri_verts, dtype=np.int64)
+    volume, com = mass_properties(wv, wf)
+    if not volume > 0:
+        raise WatertightError("watertight solid has no volume; the mesh is degenerate: replace it",
+                              "degenerate")
+
+    # Symmetric Hausdorff between visible surfaces (see module doc).
+    n = params.hausdorff_samples
+    wt_pts, _ = sample_surface(wv, wf, n, rng)
+    wt_to_raw = raw_dist.exact(wt_pts)
+    wt_area = face_areas(wv, wf).sum()
+    n_wt = int(min(max(wt_area * params.samples_per_cell / h ** 2, 1000), 4_000_000))
+    wt_samples, wt_faces = sample_surface(wv, wf, n_wt, rng)
+    wt_dist = SurfaceDistance(wv, wf, wt_samples, wt_faces)
+    raw_pts = raw_dist.samples[rng.choice(len(raw_dist.samples), size=min(n, len(raw_dist.samples)),
+                                          replace=False)]
+    raw_to_wt = wt_dist.exact(raw_pts)
+    near_outside, _ = cKDTree(outer_nodes).query(raw_pts, k=1, distance_upper_bound=params.offset_m + h / 2)
+    hidden = ~np.isfinite(near_outside)
+    raw_to_wt_visible = float(raw_to_wt[~hidden].max()) if (~hidden).any() else 0.0
+    return WatertightMesh(
+        vertices=wv, faces=wf, volume_m3=volume, com=com,
+        max_radius_m=float(np.linalg.norm(wv - com, axis=1).max()),
+        parts=len(solid.decompose()),
+        hausdorff_m=max(float(wt_to_raw.max()), raw_to_wt_visible),
+        wt_to_raw_m=float(wt_to_raw.max()), raw_to_wt_m=raw_to_wt_visible,
+        hidden_fraction=float(hidden.mean()), grid_spacing_m=h, grid_nodes=int(field.size))

@@ -1,0 +1,137 @@
+"""The catalog over a ShapeNet-layout folder written by hand (not by the generator)."""
+
+import dataclasses
+import json
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import trimesh
+from PIL import Image
+
+from obman_gen.objects import build_catalog, load_catalog
+from obman_gen.objects.catalog import default_splits, list_models
+
+OFFSET_M = 0.0006   # the documented default thickening of the watertight surface
+
+CUBE_OBJ = """# a unit-diagonal cube, as ShapeNet normalises
+mtllib model_normalized.mtl
+v -0.288675 -0.288675 -0.288675
+v 0.288675 -0.288675 -0.288675
+v 0.288675 0.288675 -0.288675
+v -0.288675 0.288675 -0.288675
+v -0.288675 -0.288675 0.288675
+v 0.288675 -0.288675 0.288675
+v 0.288675 0.288675 0.288675
+v -0.288675 0.288675 0.288675
+vt 0 0
+vt 1 0
+vt 1 1
+vt 0 1
+usemtl box
+f 1/1 4/4 3/3 2/2
+f 5/1 6/2 7/3 8/4
+f 1/1 2/2 6/3 5/4
+f 2/1 3/2 7/3 6/4
+f 3/1 4/2 8/3 7/4
+f 4/1 1/2 5/3 8/4
+"""
+
+MTL = "newmtl box\nKd 0.8 0.2 0.2\nmap_Kd ../images/texture0.png\n"
+
+
+@dataclasses.dataclass(frozen=True)
+class Cfg:
+    source: str = "shapenet"
+    shapenet_root: str = ""
+    categories: tuple = ("bottle", "can")
+    per_class: int = 0
+    split_csv: str = ""
+    scale: float = 0.1
+    hausdorff_max_mm: float = 2.0
+    max_faces: int = 500000
+    primitives: tuple = ()
+
+
+def write_model(root: Path, synset: str, model: str, obj_text: str = CUBE_OBJ, mtl: str | None = MTL,
+                texture: bool = True) -> Path:
+    models = root / synset / model / "models"
+    models.mkdir(parents=True)
+    (models / "model_normalized.obj").write_text(obj_text)
+    if mtl is not None:
+        (models / "model_normalized.mtl").write_text(mtl)
+    (root / synset / model / "images").mkdir()
+    if texture:
+        Image.fromarray(np.full((4, 4, 3), 200, np.uint8)).save(root / synset / model / "images" / "texture0.png")
+    return models / "model_normalized.obj"
+
+
+def offset_cube_volume(a: float, r: float) -> float:
+    """Volume of the set of points within r of a solid cube of side a (Steiner's formula)."""
+    return a ** 3 + 6 * a ** 2 * r + 3 * math.pi * a * r ** 2 + 4 / 3 * math.pi * r ** 3
+
+
+@pytest.fixture(scope="module")
+def hand_catalog(tmp_path_factory):
+    root = tmp_path_factory.mktemp("shapenet")
+    write_model(root, "02876657", "aaaa")
+    write_model(root, "02946921", "bbbb")
+    out = root.parent / (root.name + "_catalog")
+    t0 = time.perf_counter()
+    entries = build_catalog(Cfg(shapenet_root=str(root)), 0, out, progress=False)
+    return root, out, entries, time.perf_counter() - t0
+
+
+def test_hand_written_layout_is_read_and_watertighted(hand_catalog):
+    root, out, entries, _ = hand_catalog
+    assert [(e.class_id, e.id, e.status) for e in entries] == [("02876657", "aaaa", "ok"), ("02946921", "bbbb", "ok")]
+    side = 0.577350 * 0.1
+    for e in entries:
+        assert e.raw_path == str((root / e.class_id / e.id / "models" / "model_normalized.obj").resolve())
+        mesh = trimesh.load(e.watertight_path, process=False)
+        assert mesh.is_watertight and mesh.is_winding_consistent and mesh.volume > 0
+        # Same frame as raw * scale: centred, side a + 2 offset.
+        assert np.allclose(mesh.bounds, [[-side / 2 - OFFSET_M] * 3, [side / 2 + OFFSET_M] * 3], atol=2e-4)
+        assert e.volume_cm3 == pytest.approx(offset_cube_volume(side, OFFSET_M) * 1e6, rel=0.01)
+        assert np.allclose(e.com, 0.0, atol=2e-4)
+        assert e.max_radius_m == pytest.approx(side * math.sqrt(3) / 2 + OFFSET_M, abs=5e-4)
+        assert OFFSET_M * 1e3 <= e.hausdorff_mm <= 1.0
+        assert e.raw_parts == 1 and e.has_uv and len(e.textures) == 1
+
+
+def test_catalog_file_has_the_contract_fields_and_reloads(hand_catalog):
+    _, out, entries, _ = hand_catalog
+    lines = (out / "catalog.jsonl").read_text().splitlines()
+    row = json.loads(lines[0])
+    for key in ("id", "class_id", "split", "raw_path", "watertight_path", "scale", "volume_cm3",
+                "hausdorff_mm", "raw_parts", "seconds", "status", "error", "com", "max_radius_m"):
+        assert key in row
+    assert load_catalog(out) == entries
+
+
+def test_rerun_is_instant_and_identical(hand_catalog):
+    root, out, entries, first = hand_catalog
+    t0 = time.perf_counter()
+    again = build_catalog(Cfg(shapenet_root=str(root)), 0, out, progress=False)
+    assert again == entries
+    assert time.perf_counter() - t0 < 0.5
+
+
+def test_split_csv_selects_and_assigns(hand_catalog, tmp_path):
+    root, _, _, _ = hand_catalog
+    csv_path = tmp_path / "split.csv"
+    csv_path.write_text("class,id,split\nbottle,aaaa,test\n")
+    entries = build_catalog(Cfg(shapenet_root=str(root), split_csv=str(csv_path)), 0, tmp_path / "c", progress=False)
+    assert [(e.id, e.split) for e in entries] == [("aaaa", "test")]
+
+
+def test_default_splits_are_deterministic_and_balanced(tmp_path):
+    for k in range(40):
+        (tmp_path / "02876657" / f"m{k:03d}").mkdir(parents=True)
+    refs = list_models(tmp_path, ["bottle"])
+    splits = default_splits(refs)
+    assert splits == default_splits(list(reversed(refs)))
+    counts = {s: list(splits.values()).count(s) for s in ("train", "val", "test")}
+    assert counts == {"train": 28, "val": 6, "test": 6}
