@@ -105,8 +105,11 @@ def write_manifest(recipe: Recipe, out: Path, products) -> None:
 
 def render_dataset(recipe: Recipe, out: Path, splits: list[str] | None = None, shard: int = 0,
                    num_shards: int = 1, workers: int = 1, scheduler: str | None = None,
-                   progress: bool = True) -> Summary:
-    """Render every sample shard ``shard/num_shards`` owns that is not yet done; returns the summary."""
+                   progress: bool = True, products=None) -> Summary:
+    """Render every sample shard ``shard/num_shards`` owns that is not yet done; returns the summary.
+
+    ``products`` (a :class:`obman_gen.run.stages.Products`) skips the stage build, e.g. for tests.
+    """
     from obman_gen.run.stages import build_stages
     from obman_gen.run.worker import run_chunk
 
@@ -115,7 +118,7 @@ def render_dataset(recipe: Recipe, out: Path, splits: list[str] | None = None, s
     check_writable(out)
     check_same_recipe(out, recipe_fingerprint(recipe))
     splits = list(splits or SPLITS)
-    products = build_stages(recipe, progress=progress)
+    products = products or build_stages(recipe, progress=progress)
     write_manifest(recipe, out, products)
     items, done = todo(recipe, out, splits, shard, num_shards)
     summary = Summary(skipped=done)

@@ -75,7 +75,7 @@ class WorkerContext:
 def context(recipe: Recipe, products: Products) -> WorkerContext:
     from obman_gen.run.execute import recipe_fingerprint
 
-    key = recipe_fingerprint(recipe)
+    key = f"{recipe_fingerprint(recipe)}:{products.catalog_path}:{products.grasps_dir}"
     if key not in _CONTEXTS:
         for old in _CONTEXTS.values():
             old.close_renderer()
