@@ -23,6 +23,7 @@ class WrenchQuality:
     epsilon: float
     volume: float
     rank: int
+    outside: float = 0.0  # when the origin is outside the hull: its largest facet-plane violation
 
 
 def tangent_basis(normals: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -53,25 +54,25 @@ def hull_quality(wrenches: np.ndarray) -> WrenchQuality:
     """epsilon (min facet distance to the origin, 0 if outside or rank < 6) and volume of the hull."""
     w = np.asarray(wrenches, float)
     if len(w) < 7:
-        return WrenchQuality(0.0, 0.0, int(np.linalg.matrix_rank(w)) if len(w) else 0)
+        return WrenchQuality(0.0, 0.0, int(np.linalg.matrix_rank(w)) if len(w) else 0, 1.0)
     rank = int(np.linalg.matrix_rank(w, tol=1e-9 * max(1.0, np.abs(w).max())))
     if rank < 6:
-        return WrenchQuality(0.0, 0.0, rank)
+        return WrenchQuality(0.0, 0.0, rank, 1.0)
     try:
         hull = ConvexHull(w, qhull_options="QJ")
     except QhullError:
-        return WrenchQuality(0.0, 0.0, rank)
+        return WrenchQuality(0.0, 0.0, rank, 1.0)
     offsets = hull.equations[:, -1]  # facet: normal . x + offset <= 0 inside, unit normals
     volume = float(hull.volume)
     if np.any(offsets >= 0.0):
-        return WrenchQuality(0.0, volume, rank)
+        return WrenchQuality(0.0, volume, rank, float(offsets.max()))
     return WrenchQuality(float(-offsets.max()), volume, rank)
 
 
 def grasp_wrench_quality(points, normals, cog, max_radius, mu=0.4, n_edges=8) -> WrenchQuality:
     """Quality of point contacts with friction on an object (see the module docstring)."""
     if len(points) == 0:
-        return WrenchQuality(0.0, 0.0, 0)
+        return WrenchQuality(0.0, 0.0, 0, 1.0)
     return hull_quality(contact_wrenches(points, normals, cog, max_radius, mu, n_edges))
 
 

@@ -31,7 +31,8 @@ from .quality import grasp_score, grasp_wrench_quality
 from .rotations import axis_rotation, frame_from_z_x, random_rotation_small
 
 CLOSE_ORDER = (0, 1, 3, 2, 4)
-PRECISION_SHARE = 0.25  # index, middle, ring, pinky, thumb (indices into CHAINS)
+PRECISION_SHARE = 0.25
+MIN_APPROACH_STEP_M = 0.002  # index, middle, ring, pinky, thumb (indices into CHAINS)
 
 
 @dataclass(frozen=True)
@@ -88,6 +89,7 @@ class Grasp:
     reason: str
     candidate: int = -1
     step: int = -1
+    outside: float = 1.0  # how far the wrench hull misses the origin (0 when force closure)
 
     @property
     def force_closure(self) -> bool:
@@ -178,35 +180,56 @@ class GraspSearch:
         return HandState(R, trans, q)
 
     # ---- approach and close ---------------------------------------------------------------
-    def approach(self, state: HandState) -> np.ndarray | None:
-        """Translation at first contact moving along the palm normal, or None if the hand misses."""
+    def approach(self, state: HandState) -> tuple[np.ndarray | None, str]:
+        """Translation at first contact moving along the palm normal, or None and why not.
+
+        Conservative advancement: a step of the current hand-object distance cannot collide; when
+        that distance is small the step is at least ``MIN_APPROACH_STEP_M`` and a collision is bisected
+        back to the contact threshold (parts are thicker than the step: no tunnelling).
+        """
         a = state.R @ self.hand.palm_normal
         trans = state.trans.copy()
-        self.hand.set_part_transforms(self.hand.forward(state.R, trans, state.q))
+        T = self.hand.forward(state.R, trans, state.q)
+        self.hand.set_part_transforms(T)
         if any(self._hits_hand(j) for j in range(16)):
-            return None  # the pre-shape itself is self-colliding
+            return None, "pre-shape self-collision"
         for _ in range(10):  # back off until the pre-shaped hand is clear of the object
-            if not any(self._hits_object(j) for j in range(16)):
+            if not self._hits_object_any():
                 break
             trans -= a * 0.02
-            self.hand.set_part_transforms(self.hand.forward(state.R, trans, state.q))
-        else:
-            return None
-        travel_max = 4.0 * self.obj.max_radius + 0.2
-        travel = 0.0
-        T = self.hand.forward(state.R, trans, state.q)
-        for _ in range(60):
-            d = self._hand_min_distance(T)
-            if d <= 0.5 * self.contact_m:
-                return trans
-            move = d - 0.25 * self.contact_m
-            travel += move
-            if travel > travel_max:
-                return None
-            trans = trans + a * move
             T = self.hand.forward(state.R, trans, state.q)
             self.hand.set_part_transforms(T)
-        return trans if self._hand_min_distance(T) < self.contact_m else None
+        else:
+            return None, "cannot start clear of the object"
+        travel_max = 4.0 * self.obj.max_radius + 0.2
+        travel = 0.0
+        for _ in range(400):
+            d = self._hand_min_distance(T)
+            if d <= 0.5 * self.contact_m:
+                return trans, ""
+            step = max(d - 0.25 * self.contact_m, MIN_APPROACH_STEP_M)
+            if travel + step > travel_max:
+                return None, "approach missed the object"
+            moved = trans + a * step
+            T = self.hand.forward(state.R, moved, state.q)
+            self.hand.set_part_transforms(T)
+            if step > d and self._hits_object_any():
+                lo, hi = 0.0, step
+                while hi - lo > 0.5 * self.contact_m:
+                    mid = 0.5 * (lo + hi)
+                    self.hand.set_part_transforms(self.hand.forward(state.R, trans + a * mid, state.q))
+                    if self._hits_object_any():
+                        hi = mid
+                    else:
+                        lo = mid
+                trans = trans + a * lo
+                self.hand.set_part_transforms(self.hand.forward(state.R, trans, state.q))
+                return trans, ""
+            trans, travel = moved, travel + step
+        return None, "approach did not converge"
+
+    def _hits_object_any(self) -> bool:
+        return any(self._hits_object(j) for j in range(16))
 
     def close(self, R: np.ndarray, trans: np.ndarray, q: np.ndarray) -> np.ndarray:
         """Flex each chain until its links touch (see the module docstring); returns the final DOF.
@@ -260,10 +283,11 @@ class GraspSearch:
         return None
 
     # ---- evaluation ------------------------------------------------------------------------
-    def evaluate(self, state: HandState, candidate: int = -1, step: int = -1) -> Grasp | None:
-        trans = self.approach(state)
+    def evaluate(self, state: HandState, candidate: int = -1, step: int = -1) -> Grasp:
+        trans, why = self.approach(state)
         if trans is None:
-            return None
+            return Grasp(state.R, state.trans, state.q, [], 0.0, 0.0, 0, False, 0.0, 0.0, 0.0, False, why,
+                         candidate, step)
         self.hand.set_part_transforms(self.hand.forward(state.R, trans, state.q))
         q = self.close(state.R, trans, state.q)
         T = self.hand.forward(state.R, trans, q)
@@ -271,12 +295,10 @@ class GraspSearch:
         contacts = find_contacts(self.hand, self.obj, T, self.contact_m, self.p.merge_mm * 1e-3)
         parts = sorted({c.part for c in contacts})
         palm = 0 in parts
-        if contacts:
-            wq = grasp_wrench_quality(np.array([c.point for c in contacts]), np.array([c.normal for c in contacts]),
-                                      self.obj.com, self.obj.max_radius, self.p.mu)
-            eps, vol = wq.epsilon, wq.volume
-        else:
-            eps, vol = 0.0, 0.0
+        wq = grasp_wrench_quality(np.array([c.point for c in contacts]).reshape(-1, 3),
+                                  np.array([c.normal for c in contacts]).reshape(-1, 3),
+                                  self.obj.com, self.obj.max_radius, self.p.mu)
+        eps, vol = wq.epsilon, wq.volume
         G = grasp_score(eps, vol, len(parts), palm, self.p.palm_gamma)
         pen = self.penetration(T)
         flex = float(self.hand.distal_flexion_deg(q).max())
@@ -288,7 +310,7 @@ class GraspSearch:
         elif flex > self.p.max_distal_flex_deg:
             reason = "distal hyper-flexion"
         return Grasp(state.R, trans, q, contacts, eps, vol, len(parts), palm, G, pen, flex, reason == "", reason,
-                     candidate, step)
+                     candidate, step, wq.outside)
 
     def penetration(self, T: np.ndarray) -> float:
         """Deepest skin vertex inside the object, m (approximate signed distance; parts near it only)."""
@@ -301,19 +323,28 @@ class GraspSearch:
         return float(max(0.0, -self.obj.signed_distance(verts).min()))
 
     @staticmethod
-    def energy(g: Grasp | None) -> float:
-        if g is None:
-            return 1.0
-        return -(g.G if g.valid else 0.0) - 0.02 * g.n_parts - 0.05 * g.palm_contact
+    def energy(g: Grasp) -> float:
+        """Annealing energy: -G for valid grasps; for the others, how far the wrench hull misses the
+        origin (a slope towards force closure); a small bonus for parts and palm in contact."""
+        if not g.contacts:
+            return 1.5
+        base = -g.G if g.valid else (min(g.outside, 1.0) if g.epsilon <= 0.0 else 0.5)
+        return base - 0.02 * g.n_parts - 0.05 * g.palm_contact
 
     def perturb(self, s: HandState, rng: np.random.Generator) -> HandState:
+        """A neighbour: wrist turned about the palm centre and shifted, pre-shape jittered (redrawn
+        a few times if its fingers would collide with each other)."""
         dR = random_rotation_small(rng, math.radians(self.p.anneal_rot_deg))
         J0 = self.hand.rest_joints[0]
         pivot = s.R @ (self.hand.palm_point - J0) + J0 + s.trans  # rotate about the palm centre
         R = dR @ s.R
         shift = rng.normal(size=3) * self.p.anneal_shift_mm * 1e-3
         trans = pivot - J0 - R @ (self.hand.palm_point - J0) + shift
-        q = np.clip(s.q + rng.normal(size=20) * math.radians(self.p.anneal_dof_deg), self.lo, self.hi)
+        for _ in range(5):
+            q = np.clip(s.q + rng.normal(size=20) * math.radians(self.p.anneal_dof_deg), self.lo, self.hi)
+            self.hand.set_part_transforms(self.hand.forward(R, trans, q))
+            if not any(self._hits_hand(j) for j in range(16)):
+                break
         return HandState(R, trans, q)
 
     def anneal(self, state: HandState, first: Grasp, rng: np.random.Generator, candidate: int, log: list) -> Grasp:
@@ -327,7 +358,7 @@ class GraspSearch:
             e = self.energy(g)
             if e < cur_e or rng.random() < math.exp(-(e - cur_e) / temp):
                 cur_s, cur_e = s, e
-            if g is not None and (g.valid and (not best.valid or g.G > best.G)):
+            if g.valid and (not best.valid or g.G > best.G):
                 best = g
         return best
 
@@ -340,7 +371,7 @@ class GraspSearch:
             s = self.initial_state(rng)
             g = self.evaluate(s, c, -1)
             log.append(stats_row(g, c, -1))
-            if g is not None:
+            if g.contacts:
                 starts.append((self.energy(g), c, s, g, rng))
         starts.sort(key=lambda t: (t[0], t[1]))
         n_refine = self.p.refine or 2 * self.p.keep
@@ -364,9 +395,7 @@ class GraspSearch:
         return SearchResult(kept, log, time.perf_counter() - t0, time.process_time() - c0)
 
 
-def stats_row(g: Grasp | None, candidate: int, step: int) -> dict:
-    if g is None:
-        return {"candidate": candidate, "step": step, "reason": "approach missed the object"}
+def stats_row(g: Grasp, candidate: int, step: int) -> dict:
     return {"candidate": candidate, "step": step, "epsilon": g.epsilon, "volume": g.volume, "N_p": g.n_parts,
             "palm_contact": g.palm_contact, "G": g.G, "max_penetration_mm": g.max_penetration_m * 1e3,
             "distal_flex_deg": g.distal_flex_deg, "valid": g.valid, "reason": g.reason}

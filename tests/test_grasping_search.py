@@ -63,7 +63,7 @@ def test_approach_stops_within_the_contact_threshold(hand, capsule):
     stops = 0
     for c in range(6):
         state = search.initial_state(np.random.default_rng([1, c]))
-        trans = search.approach(state)
+        trans, _ = search.approach(state)
         if trans is None:
             continue
         stops += 1
