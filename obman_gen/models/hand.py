@@ -241,7 +241,7 @@ def anny_hand_from_rig(
     )
     tips = fingertip_vertices(mesh.template, mesh.rest_joints, mesh.weights)
     flexion = flexion_axes(mesh.rest_joints, side)
-    labels = palm_finger_labels(mesh.template, mesh.rest_joints, mesh.weights, side)
+    part_labels = palm_finger_labels(mesh.template, mesh.rest_joints, mesh.weights, side)
     if pca is None and side == "left":
         raise ValueError("the left hand's PCA basis is the mirror of the right hand's: pass it")
     components, mean = pca if pca is not None else synthetic_grasp_pca(mesh.rest_joints)
@@ -254,7 +254,7 @@ def anny_hand_from_rig(
         pca_components=components,
         pca_mean=mean,
         flexion_axes=flexion,
-        part_labels=labels,
+        part_labels=part_labels,
         uv=rig["uv"],
         uv_faces=rig["uv_faces"],
     )
@@ -375,7 +375,8 @@ def synthetic_grasp_pca(joints: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
     The poses are :func:`synthetic_grasp_poses` of the right hand with rest joints ``joints``,
     with a fixed seed, so the basis is deterministic. Each row's sign makes its largest entry
-    positive. The grasps span fewer than 45 dimensions: the last rows complete the basis.
+    positive. The grasps span 24 dimensions (the first component, the grip closure, holds 84% of
+    the variance, the first 6 hold 96%); the last 21 rows complete the orthonormal basis.
     """
     poses = synthetic_grasp_poses(joints, np.random.default_rng(_PCA_SEED), _PCA_SAMPLES)
     mean = poses.mean(axis=0)
