@@ -26,8 +26,13 @@ STAGE_VERSION = 1
 PCA_COMPONENTS = 6  # pre-shapes use the hand's first PCA components (see rigid_hand_of)
 
 
-def rigid_hand_of(hand_model, side: str) -> tuple[RigidHand, tuple | None]:
+def rigid_hand_of(hand_model, side: str | None = None) -> tuple[RigidHand, tuple | None]:
     """The rigid-part hand of a ``HandModel`` at its rest pose, and its pose PCA for pre-shapes."""
+    model_side = getattr(hand_model, "side", None)
+    if side and model_side and side != model_side:
+        raise ObmanError(f"grasps are searched for the {side} hand but the hand model is the {model_side} one; "
+                         f"load the {side} hand (hand.side in the recipe)")
+    side = model_side or side or "right"
     rest = hand_model.forward(np.zeros(48))
     hand = RigidHand.from_skinning(rest.verts, hand_model.faces, hand_model.joint_weights, rest.joints,
                                    hand_model.tip_vertex_ids, side=side, parents=hand_model.parents)
@@ -109,7 +114,7 @@ def build_grasps(catalog_entries, hand_model, cfg, seed: int, out_dir, progress:
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     params = SearchParams.from_config(cfg)
-    hand, pca = rigid_hand_of(hand_model, getattr(cfg, "side", "right"))
+    hand, pca = rigid_hand_of(hand_model, getattr(cfg, "side", None))
     entries = [e for e in catalog_entries if e.get("status", "ok") == "ok"]
     rows, errors = [], {}
     for entry in tqdm(entries, desc="grasps", unit="object", disable=not progress):
@@ -126,3 +131,25 @@ def build_grasps(catalog_entries, hand_model, cfg, seed: int, out_dir, progress:
         print(f"grasps: {len(entries)} objects, {len(done)} with {params.keep} grasps, "
               f"{summary['cached']} cached, {len(errors)} failed")
     return summary
+
+
+def read_catalog(catalog_path) -> list[dict]:
+    """The entries of a catalog.jsonl (one JSON object per line)."""
+    path = Path(catalog_path)
+    if not path.is_file():
+        raise ObmanError(f"objects catalog {path} not found; build the objects first (or pass --objects DIR)")
+    entries = []
+    for n, line in enumerate(path.read_text().splitlines(), 1):
+        if line.strip():
+            try:
+                entries.append(json.loads(line))
+            except json.JSONDecodeError as exc:
+                raise ObmanError(f"{path}:{n}: not JSON ({exc}); rebuild the objects catalog") from exc
+    return entries
+
+
+def build_grasps_from_catalog(catalog_path, hand_model, cfg, seed: int, out_dir, progress: bool = True) -> dict:
+    """:func:`build_grasps` over a catalog.jsonl; relative mesh paths are taken from its folder."""
+    catalog_path = Path(catalog_path)
+    return build_grasps(read_catalog(catalog_path), hand_model, cfg, seed, out_dir, progress,
+                        catalog_dir=catalog_path.parent)

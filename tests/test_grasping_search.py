@@ -87,3 +87,9 @@ def test_rejects_open_meshes():
     box.update_faces(np.arange(len(box.faces)) > 0)
     with pytest.raises(ValueError, match="watertight"):
         GraspObject(box)
+
+
+def test_left_hand_grasps_too(capsule):
+    left = RigidHand.from_skinning(**box_hand("left"))
+    res = GraspSearch(left, GraspObject(capsule), PARAMS).run(seed=7)
+    assert res.grasps and all(g.epsilon > 0 for g in res.grasps)

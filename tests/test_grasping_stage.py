@@ -4,7 +4,9 @@ import json
 from types import SimpleNamespace
 
 import numpy as np
+import pytest
 import trimesh
+from scipy.spatial.transform import Rotation
 
 from grasping import RigidHand
 from grasping.io import GRASP_FIELDS
@@ -55,3 +57,20 @@ def test_build_grasps_writes_caches_and_records_errors(tmp_path):
     assert again["cached"] == 1 and (out / "02876657_cap1.json").stat().st_mtime_ns == before
     changed = build_grasps(entries, BoxHandModel(), CFG, 6, out, progress=False)  # another seed: recomputed
     assert changed["cached"] == 0
+
+
+@pytest.mark.slow
+def test_built_in_hand_forward_reproduces_the_rigid_hand_pose():
+    """mano_pose/mano_trans written by the search drive the built-in hand to the searched vertices."""
+    from obman_gen.grasps import rigid_hand_of
+    from obman_gen.models.hand import load_hand
+
+    model = load_hand("anny", "right")
+    hand, _ = rigid_hand_of(model, "right")
+    rng = np.random.default_rng(0)
+    q = rng.uniform(hand.limits[:, 0], hand.limits[:, 1])
+    R = Rotation.from_rotvec([0.4, -0.3, 1.1]).as_matrix()
+    t = np.array([0.02, -0.01, 0.05])
+    ours = hand.skin(hand.forward(R, t, q))
+    theirs = model.forward(hand.mano_pose(R, q), trans=t).verts
+    np.testing.assert_allclose(ours, theirs, atol=1e-6)
