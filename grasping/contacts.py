@@ -34,7 +34,8 @@ def _merge(part: int, points: np.ndarray, normals: np.ndarray, merge_m: float) -
         i = int(np.flatnonzero(left)[0])
         near = left & (np.linalg.norm(points - points[i], axis=1) < merge_m)
         n = normals[near].mean(axis=0)
-        out.append(Contact(part, points[near].mean(axis=0), n / np.linalg.norm(n)))
+        if np.linalg.norm(n) > 1e-6:  # opposite normals (both sides of a thin wall) cancel: no contact
+            out.append(Contact(part, points[near].mean(axis=0), n / np.linalg.norm(n)))
         left &= ~near
     return out
 
@@ -61,5 +62,9 @@ def find_contacts(hand: RigidHand, obj: GraspObject, transforms: np.ndarray, con
         res = fcl.DistanceResult()
         d = fcl.distance(part, obj.fcl_object, fcl.DistanceRequest(enable_nearest_points=True), res)
         if d < contact_m:
-            contacts.append(Contact(j, np.array(res.nearest_points[1], float), -obj.face_normals[res.b2]))
+            point = np.array(res.nearest_points[1], float)
+            normal = obj.face_normals[res.b2]
+            if not np.linalg.norm(normal) > 0.5:  # degenerate triangle: the nearest sample's normal
+                normal = obj.surface_point(point[None])[1][0]
+            contacts.append(Contact(j, point, -normal))
     return contacts
