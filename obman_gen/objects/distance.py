@@ -29,33 +29,52 @@ def sample_surface(vertices: np.ndarray, faces: np.ndarray, count: int,
 class SurfaceDistance:
     """Unsigned distance from query points to a triangle mesh.
 
-    Surface samples in a k-d tree give an upper bound quickly; `exact` refines it to the true
-    point-to-triangle distance over the faces of the k nearest samples (exact whenever the nearest
-    face holds one of those samples, which dense sampling makes the rule).
+    Surface samples (plus every face centroid, so that small faces are represented) in a k-d tree
+    give the distance to the nearest sample, an upper bound; `exact` refines it to the true
+    point-to-triangle distance over the faces of the k nearest samples, which is exact whenever
+    the nearest face holds one of them (the rule with dense sampling).
     """
+
+    K = 4
 
     def __init__(self, vertices: np.ndarray, faces: np.ndarray, samples: np.ndarray,
                  sample_faces: np.ndarray):
         self.triangles = vertices[faces]
-        self.samples = samples
-        self.sample_faces = sample_faces
-        self.tree = cKDTree(samples)
+        self.samples = np.concatenate([samples, self.triangles.mean(axis=1)])
+        self.sample_faces = np.concatenate([sample_faces, np.arange(len(faces))])
+        self.tree = cKDTree(self.samples)
 
-    def approximate(self, points: np.ndarray, upper: float = np.inf) -> np.ndarray:
-        """Distance to the nearest surface sample (>= the true distance); inf beyond `upper`."""
-        d, _ = self.tree.query(points, k=1, distance_upper_bound=upper)
-        return d
+    def nearest(self, points: np.ndarray, upper: float = np.inf) -> tuple[np.ndarray, np.ndarray]:
+        """Distance to the nearest sample (inf beyond `upper`) and the K nearest sample indices."""
+        d, idx = self.tree.query(points, k=self.K, distance_upper_bound=upper)
+        return d[:, 0], idx
 
-    def exact(self, points: np.ndarray, k: int = 4, chunk: int = 200_000) -> np.ndarray:
+    def exact(self, points: np.ndarray, neighbours: np.ndarray | None = None,
+              chunk: int = 200_000) -> np.ndarray:
+        """Exact distances; `neighbours` are K nearest sample indices from `nearest` (else queried)."""
+        return self.closest(points, neighbours, chunk)[0]
+
+    def closest(self, points: np.ndarray, neighbours: np.ndarray | None = None,
+                chunk: int = 200_000) -> tuple[np.ndarray, np.ndarray]:
+        """Exact distances and the closest surface points."""
         out = np.empty(len(points))
+        nearest = np.empty((len(points), 3))
         for start in range(0, len(points), chunk):
             p = points[start:start + chunk]
-            _, idx = self.tree.query(p, k=k)
-            idx = np.atleast_2d(idx.T).T if k == 1 else idx
-            faces = self.sample_faces[idx]                          # (n, k)
-            tri = self.triangles[faces.ravel()]
-            q = np.repeat(p, faces.shape[1], axis=0)
-            cp = closest_point(tri, q)
-            d = np.linalg.norm(cp - q, axis=1).reshape(faces.shape)
-            out[start:start + chunk] = d.min(axis=1)
-        return out
+            idx = self.tree.query(p, k=self.K)[1] if neighbours is None else neighbours[start:start + chunk]
+            valid = idx < len(self.samples)                        # beyond the query's upper bound
+            faces = np.where(valid, self.sample_faces[np.minimum(idx, len(self.samples) - 1)], -1)
+            faces.sort(axis=1)
+            keep = (faces >= 0)
+            keep[:, 1:] &= faces[:, 1:] != faces[:, :-1]           # each candidate face once
+            rows, cols = np.nonzero(keep)
+            q = p[rows]
+            cp = closest_point(self.triangles[faces[rows, cols]], q)
+            d = np.full(faces.shape, np.inf)
+            d[rows, cols] = np.linalg.norm(cp - q, axis=1)
+            best = d.argmin(axis=1)
+            out[start:start + chunk] = d[np.arange(len(p)), best]
+            pick = np.zeros(faces.shape + (3,))
+            pick[rows, cols] = cp
+            nearest[start:start + chunk] = pick[np.arange(len(p)), best]
+        return out, nearest

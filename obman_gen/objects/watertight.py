@@ -13,11 +13,13 @@ marching cubes, checked and simplified by manifold3d. The inside/outside split i
 flood fill from the grid border, which the band within `offset` of the surface (thicker than h,
 so without 6-tunnels) cannot cross: closed thin walls keep their inside.
 
-The reported Hausdorff distance is symmetric between the visible surfaces: from watertight
-surface samples to the raw mesh, and from raw surface samples to the watertight mesh, except raw
-samples lying deeper than offset + 2 h inside the watertight solid (internal faces, hidden by
-construction); their share is reported as `hidden_fraction`. Raw samples count as visible when a grid node outside the solid
-lies within offset + h / 2 of them.
+The reported Hausdorff distance is symmetric between the watertight solid and the raw surface:
+the larger of (a) the farthest watertight surface sample from the raw mesh and (b) the farthest
+raw surface sample from the watertight solid (0 inside it: internal, duplicate and covered faces
+are hidden by construction, and the surface-to-surface distance of an internal face says nothing
+about what the renderer shows). Since the watertight surface is the offset surface, (a) is at
+least `offset`; (b) catches raw geometry the solid failed to cover. The share of raw samples lying
+deeper than offset + h inside the solid (internal or covered faces) is `hidden_fraction`.
 """
 
 from __future__ import annotations
@@ -28,7 +30,6 @@ from dataclasses import dataclass
 import manifold3d
 import numpy as np
 from scipy import ndimage
-from scipy.spatial import cKDTree
 from skimage import measure
 
 from obman_gen.errors import ObmanError
@@ -109,22 +110,21 @@ def _grid_field(vertices, faces, rng, p: WatertightParams):
                               "normalised and objects.scale right?", "too_large")
     area = face_areas(vertices, faces).sum()
     n_samples = int(min(max(area * p.samples_per_cell / h ** 2, 1000), 4_000_000))
-    samples, sample_faces = sample_surface(vertices, faces, n_samples, rng)
-    # Face centroids too, so that small faces always have a sample (exact distances rely on it).
-    samples = np.concatenate([samples, vertices[faces].mean(axis=1)])
-    sample_faces = np.concatenate([sample_faces, np.arange(len(faces))])
-    dist = SurfaceDistance(vertices, faces, samples, sample_faces)
+    dist = SurfaceDistance(vertices, faces, *sample_surface(vertices, faces, n_samples, rng))
 
-    # Surface cells (holding samples); nodes within offset + h of the surface are within 3 cells.
-    cells = np.rint((samples - lo) / h).astype(np.int64)
+    # Nodes near the surface: within 2 cells of a cell holding a sample. Their distance to the
+    # nearest sample is an upper bound (by at most ~0.4 h); it is made exact where it matters.
+    cells = np.rint((dist.samples - lo) / h).astype(np.int64)
     surface = np.zeros(shape, dtype=bool)
     surface[cells[:, 0], cells[:, 1], cells[:, 2]] = True
-    band = ndimage.binary_dilation(surface, structure=np.ones((3, 3, 3), bool), iterations=3)
+    band = ndimage.binary_dilation(surface, structure=np.ones((3, 3, 3), bool), iterations=2)
     idx = np.nonzero(band)
     nodes = lo + np.stack(idx, axis=1) * h
-    ud = dist.approximate(nodes, upper=max(r + 2 * h, p.hole_close_m + h))
-    refine = (ud > r - h) & (ud < r + h)
-    ud[refine] = dist.exact(nodes[refine])
+    ud, neighbours = dist.nearest(nodes, upper=max(r + 2 * h, p.hole_close_m + h))
+    exact = np.zeros(len(ud), dtype=bool)
+    sign_critical = (ud > r) & (ud < r + 0.7 * h)     # might be inside the blocking band below
+    ud[sign_critical] = dist.exact(nodes[sign_critical], neighbours[sign_critical])
+    exact |= sign_critical
     field = np.full(shape, h, dtype=np.float32)
     field[idx] = np.minimum(ud - r, h)
 
@@ -143,14 +143,49 @@ def _grid_field(vertices, faces, rng, p: WatertightParams):
     outside = ndimage.binary_dilation(outside, iterations=steps, mask=field > 0.25 * h)
     outside |= ndimage.binary_dilation(outside) & (field > 0)
     field[(field > 0) & ~outside] = -h
-    outer_nodes = lo + np.argwhere(outside & band) * h
-    return field, lo, h, dist, outer_nodes
+
+    # Exact values at both ends of every grid edge the surface crosses (marching cubes interpolates
+    # them); enclosed nodes keep -h. Sign is unchanged: only approximate values above r+0.7h remain.
+    positive = field > 0
+    crossing = np.zeros(shape, dtype=bool)
+    for axis in range(3):
+        a = [slice(None)] * 3
+        b = [slice(None)] * 3
+        a[axis], b[axis] = slice(1, None), slice(None, -1)
+        change = positive[tuple(a)] != positive[tuple(b)]
+        crossing[tuple(a)] |= change
+        crossing[tuple(b)] |= change
+    crossing &= field != -h
+    todo = crossing[idx] & ~exact
+    ud[todo] = dist.exact(nodes[todo], neighbours[todo])
+    field[tuple(i[todo] for i in idx)] = np.minimum(ud[todo] - r, h)
+    missing = np.argwhere(crossing & ~band)           # crossing nodes beyond the band (rare)
+    if len(missing):
+        field[tuple(missing.T)] = np.minimum(dist.exact(lo + missing * h) - r, h)
+    return field, lo, h, dist
 
 
-def _manifold_from_field(field: np.ndarray, lo: np.ndarray, h: float, p: WatertightParams):
+def _project_to_offset(verts: np.ndarray, dist: SurfaceDistance, r: float, h: float) -> np.ndarray:
+    """Move marching-cubes vertices onto the offset surface along the distance gradient.
+
+    Marching cubes interpolates linearly along grid edges, but the unsigned distance is V-shaped
+    across the raw surface, so vertices land up to ~h/3 inside; one gradient step makes them exact
+    for locally flat surfaces. Vertices far from the offset surface (caps over holes and crevices)
+    are left where they are.
+    """
+    d, cp = dist.closest(verts)
+    move = (np.abs(d - r) < 0.5 * h) & (d > 1e-9)
+    g = (verts[move] - cp[move]) / d[move, None]
+    out = verts.copy()
+    out[move] = cp[move] + g * r
+    return out
+
+
+def _manifold_from_field(field: np.ndarray, lo: np.ndarray, h: float, dist: SurfaceDistance,
+                         p: WatertightParams):
     verts, faces, _, _ = measure.marching_cubes(field, level=0.0, spacing=(h, h, h),
                                                 allow_degenerate=False)
-    verts = verts + lo
+    verts = _project_to_offset(verts + lo, dist, p.offset_m, h)
     mesh = manifold3d.Mesh(vert_properties=np.ascontiguousarray(verts, dtype=np.float32),
                            tri_verts=np.ascontiguousarray(faces, dtype=np.uint32))
     solid = manifold3d.Manifold(mesh)
@@ -177,8 +212,8 @@ def make_watertight(vertices: np.ndarray, faces: np.ndarray, rng: np.random.Gene
     """Watertight solid of a raw triangle mesh (metres), in the same frame; see the module doc."""
     vertices = np.asarray(vertices, dtype=np.float64)
     faces = _check_solid_input(vertices, np.asarray(faces, dtype=np.int64), params)
-    field, lo, h, raw_dist, outer_nodes = _grid_field(vertices, faces, rng, params)
-    solid = _manifold_from_field(field, lo, h, params)
+    field, lo, h, raw_dist = _grid_field(vertices, faces, rng, params)
+    solid = _manifold_from_field(field, lo, h, raw_dist, params)
     out = solid.to_mesh64()
     wv = np.asarray(out.vert_properties, dtype=np.float64)[:, :3]
     wf = np.asarray(out.tri_verts, dtype=np.int64)
@@ -187,24 +222,20 @@ def make_watertight(vertices: np.ndarray, faces: np.ndarray, rng: np.random.Gene
         raise WatertightError("watertight solid has no volume; the mesh is degenerate: replace it",
                               "degenerate")
 
-    # Symmetric Hausdorff between visible surfaces (see module doc).
+    # Symmetric Hausdorff between the watertight solid and the raw surface (see module doc).
     n = params.hausdorff_samples
     wt_pts, _ = sample_surface(wv, wf, n, rng)
-    wt_to_raw = raw_dist.exact(wt_pts)
-    wt_area = face_areas(wv, wf).sum()
-    n_wt = int(min(max(wt_area * params.samples_per_cell / h ** 2, 1000), 4_000_000))
-    wt_samples, wt_faces = sample_surface(wv, wf, n_wt, rng)
-    wt_dist = SurfaceDistance(wv, wf, wt_samples, wt_faces)
-    raw_pts = raw_dist.samples[rng.choice(len(raw_dist.samples), size=min(n, len(raw_dist.samples)),
-                                          replace=False)]
-    raw_to_wt = wt_dist.exact(raw_pts)
-    near_outside, _ = cKDTree(outer_nodes).query(raw_pts, k=1, distance_upper_bound=params.offset_m + h / 2)
-    hidden = ~np.isfinite(near_outside)
-    raw_to_wt_visible = float(raw_to_wt[~hidden].max()) if (~hidden).any() else 0.0
+    wt_to_raw = float(raw_dist.exact(wt_pts).max())
+    n_wt = int(min(max(face_areas(wv, wf).sum() * params.samples_per_cell / h ** 2, 1000), 4_000_000))
+    wt_dist = SurfaceDistance(wv, wf, *sample_surface(wv, wf, n_wt, rng))
+    raw_pts, _ = sample_surface(vertices, faces, n, rng)
+    outside = ndimage.map_coordinates(field, ((raw_pts - lo) / h).T, order=1, mode="nearest") > 0
+    raw_to_wt = float(wt_dist.exact(raw_pts[outside]).max()) if outside.any() else 0.0
+    # Deeper than offset + h (beyond the nearest-sample bound, so surely deeper) = hidden.
+    hidden = ~outside & ~np.isfinite(wt_dist.nearest(raw_pts, upper=params.offset_m + h)[0])
     return WatertightMesh(
         vertices=wv, faces=wf, volume_m3=volume, com=com,
         max_radius_m=float(np.linalg.norm(wv - com, axis=1).max()),
         parts=len(solid.decompose()),
-        hausdorff_m=max(float(wt_to_raw.max()), raw_to_wt_visible),
-        wt_to_raw_m=float(wt_to_raw.max()), raw_to_wt_m=raw_to_wt_visible,
+        hausdorff_m=max(wt_to_raw, raw_to_wt), wt_to_raw_m=wt_to_raw, raw_to_wt_m=raw_to_wt,
         hidden_fraction=float(hidden.mean()), grid_spacing_m=h, grid_nodes=int(field.size))
