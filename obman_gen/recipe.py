@@ -77,6 +77,8 @@ class ObjectsConfig:
     max_faces: int = key(500000, "Reject raw meshes with more faces than this.", lo=1)
     primitives: tuple[str, ...] = key((), "Extra primitive objects (HIC used a sphere and a cube).",
                                       choices=("sphere", "cube"))
+    show: bool = key(True, "Render the grasped object; false renders the grasping hand alone in the grasp's "
+                           "pose (ObMan's hand-only images) and skips the object keep rules.")
 
 
 @dataclass(frozen=True)
@@ -100,7 +102,9 @@ class BodyConfig:
 class GraspConfig:
     source: str = key("search", "Grasps: searched against each object, or drawn from a reference file "
                                 "of hand poses and object-relative transforms.", choices=("search", "reference"))
-    reference_path: str = key("", "Reference grasp npz (when source = reference).", path=True)
+    reference_path: str = key("", "Reference grasp npz (when source = reference): mano_pose (N, 48) and "
+                                  "mano_trans (N, 3) of the hand in the object's frame, object (N,) class "
+                                  "names; see README.", path=True)
     reference_jitter_deg: float = key(0.0, "Gaussian jitter (deg) of reference finger angles.", lo=0.0)
     keep: int = key(2, "Best grasps kept per object (ObMan: 2).", lo=1)
     mu: float = key(0.4, "Friction coefficient of the contact cones (GraspIt's default pair).", lo=0.0)

@@ -34,13 +34,20 @@ def _key(*parts) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
+def _objects_inputs(recipe: Recipe) -> dict:
+    """The object keys that change the catalog (``show`` only changes what is rendered)."""
+    return {k: v for k, v in dataclasses.asdict(recipe.objects).items() if k != "show"}
+
+
 def objects_dir(recipe: Recipe) -> Path:
-    return cache_root() / "objects" / _key(dataclasses.asdict(recipe.objects), recipe.dataset.seed)
+    return cache_root() / "objects" / _key(_objects_inputs(recipe), recipe.dataset.seed)
 
 
 def grasps_dir(recipe: Recipe) -> Path:
-    return cache_root() / "grasps" / _key(dataclasses.asdict(recipe.objects), recipe.dataset.seed,
-                                          dataclasses.asdict(recipe.grasp), dataclasses.asdict(recipe.hand))
+    ref = recipe.grasp.reference_path
+    ref_digest = hashlib.sha256(Path(ref).read_bytes()).hexdigest() if ref else ""
+    return cache_root() / "grasps" / _key(_objects_inputs(recipe), recipe.dataset.seed,
+                                          dataclasses.asdict(recipe.grasp), dataclasses.asdict(recipe.hand), ref_digest)
 
 
 def versions() -> dict:
@@ -70,6 +77,11 @@ def build_grasp_files(recipe: Recipe, catalog_dir: Path, entries: list[dict], ou
 
     folder = Path(out) if out is not None else grasps_dir(recipe)
     hand = load_hand(recipe.hand.source, recipe.hand.side, recipe.hand.mano_dir or None)
+    if recipe.grasp.source == "reference":
+        from obman_gen.reference_grasps import build_reference_grasps
+
+        return folder, build_reference_grasps(entries, hand, recipe.grasp, recipe.dataset.seed, folder,
+                                              catalog_dir=catalog_dir, progress=progress)
     summary = build_grasps(entries, hand, recipe.grasp, recipe.dataset.seed, folder, progress=progress,
                            catalog_dir=catalog_dir)
     return folder, summary

@@ -59,8 +59,12 @@ def sample_meta(spec: SceneSpec, posed, hand: HandModel, K: np.ndarray) -> dict:
         "seed": int(spec.seed),
         "split": spec.split,
     }
+    if spec.grasp is not None:
+        g = spec.grasp
+        meta.update({"grasp_quality": float(g.G), "grasp_epsilon": float(g.epsilon),
+                     "grasp_volume": float(g.volume), "grasp_rank": int(g.rank)})
     if spec.object is not None:
-        o, g = spec.object, spec.grasp
+        o = spec.object
         meta.update({
             "affine_transform": np.asarray(o.object_to_camera, np.float32),
             "obj_path": o.raw_path,
@@ -68,10 +72,6 @@ def sample_meta(spec: SceneSpec, posed, hand: HandModel, K: np.ndarray) -> dict:
             "sample_id": o.id,
             "obj_scale": float(o.scale),
             "obj_texture": _object_texture(o.raw_path) if o.texture == "model" else o.texture,
-            "grasp_quality": float(g.G),
-            "grasp_epsilon": float(g.epsilon),
-            "grasp_volume": float(g.volume),
-            "grasp_rank": int(g.rank),
             "obj_watertight_path": o.watertight_path,
         })
     return meta

@@ -132,11 +132,12 @@ class SceneSampler:
         tone = appearance.sample_skin_tone(rng)
         clothing = appearance.sample_clothing(rng)
         bg = appearance.sample_background(rng, split, r.background.source, r.background.folder, r.background.color)
+        obj = ObjectSpec(id=entry["id"], class_id=entry["class_id"], raw_path=entry["raw_path"],
+                         watertight_path=entry["watertight_path"], scale=float(entry["scale"]),
+                         texture="model", object_to_camera=(obj_to_cam @ scale).tolist())
         return SceneSpec(
             split=split, index=index, seed=self.seed(split, index), attempt=attempt,
-            object=ObjectSpec(id=entry["id"], class_id=entry["class_id"], raw_path=entry["raw_path"],
-                              watertight_path=entry["watertight_path"], scale=float(entry["scale"]),
-                              texture="model", object_to_camera=(obj_to_cam @ scale).tolist()),
+            object=obj if r.objects.show else None,
             grasp=GraspSpec(object_id=entry["id"], rank=rank, side=g["side"], mano_pose=g_pose.tolist(),
                             mano_trans=g_trans.tolist(), epsilon=float(g["epsilon"]), volume=float(g["volume"]),
                             G=float(g["G"])),
