@@ -83,7 +83,10 @@ def run_export(names: list[str], out_dir: Path) -> None:
 
 
 def load_rig(name: str) -> dict[str, np.ndarray]:
-    """The exported rig ``name`` as a dict of arrays, exporting it first if needed."""
+    """The exported rig ``name`` as a dict of read-only arrays, exporting it first if needed."""
     path = ensure_rigs(name)[name]
     with np.load(path, allow_pickle=False) as data:
-        return {key: data[key] for key in data.files}
+        arrays = {key: data[key] for key in data.files}
+    for array in arrays.values():
+        array.setflags(write=False)
+    return arrays
