@@ -14,8 +14,8 @@ hand topology is a subset of the body's (``hand_vertex_ids[side][i]`` is the bod
 model vertex i, matched through Anny's base-mesh indices) and those vertices take the hand
 model's skinning weights. So, with the same shape and finger pose, the body's hand vertices equal
 the hand model's (zero global pose) mapped by :meth:`BodyModel.hand_to_body`, exactly (1e-9 m),
-for any body pose. (Anny's own body weights blend the 68 vertices of the wrist ring, up to 4 mm
-behind the wrist joint, with the forearm; here they move with the wrist, like the hand model's.)
+for any body pose. (Anny's own body weights blend 68 hand vertices around the wrist with the
+forearm, by up to 0.8; here, as in the hand model, they move with the wrist.)
 To place a body on a grasp, apply
 ``hand_out.transforms[0] @ inv(body.hand_to_body(side, hand, body_out, shape))`` to the body.
 
