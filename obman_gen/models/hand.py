@@ -18,6 +18,8 @@ of the right, with the same vertex order; mirrored poses are given by :func:`mir
 
 from __future__ import annotations
 
+import dataclasses
+import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -178,7 +180,10 @@ def _load_anny_hand(side: str) -> HandModel:
     if key not in _ANNY_HANDS:
         rig = load_rig(f"hand_{side}")
         if side == "right":
-            _ANNY_HANDS[key] = anny_hand_from_rig(rig, side)
+            hand = anny_hand_from_rig(rig, side)
+            components, mean = _published_pca(rig_path("hand_right").with_name("hand_right_pca.npz"),
+                                              hand.pca_components, hand.pca_mean)
+            _ANNY_HANDS[key] = dataclasses.replace(hand, pca_components=components, pca_mean=mean)
         else:
             right = _load_anny_hand("right")
             pca = mirror_pose(right.pca_components), mirror_pose(right.pca_mean)
@@ -210,6 +215,28 @@ def dense_weights(indices: np.ndarray, values: np.ndarray, count: int) -> np.nda
     dense = np.zeros((len(indices), count))
     np.add.at(dense, (np.repeat(np.arange(len(indices)), indices.shape[1]), indices.ravel()), values.ravel())
     return dense
+
+
+def _published_pca(path: Path, components: np.ndarray, mean: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The PCA basis every process uses: the first one computed on this machine, kept beside the rig.
+
+    An SVD's basis of the directions the poses do not span (and its last bits) depends on the BLAS
+    threads, which differ between processes (Dask workers run single-threaded); labels such as
+    ``pca_pose`` must not. The first process to get here publishes its basis with an exclusive link;
+    every process, that one included, then reads the published bytes.
+    """
+    if not path.exists():
+        tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+        with open(tmp, "wb") as fh:
+            np.savez(fh, components=components, mean=mean)
+        try:
+            os.link(tmp, path)
+        except FileExistsError:
+            pass
+        finally:
+            tmp.unlink()
+    with np.load(path) as data:
+        return data["components"], data["mean"]
 
 
 def anny_hand_from_rig(
