@@ -25,7 +25,7 @@ from obman_gen.objects.shapes import (circle_rings, loft, open_band, revolve, ro
 from obman_gen.objects.synsets import PRIMITIVES, class_folder
 from obman_gen.seeds import stage_rng
 
-GENERATOR_VERSION = 1
+GENERATOR_VERSION = 2
 TEXTURE_SIZE = 256
 
 
@@ -350,9 +350,31 @@ BUILDERS = {"bottle": _bottle, "bowl": _bowl, "can": _can, "jar": _jar, "knife":
 
 # ---------------------------------------------------------------- defects
 
+def _punch_hole(part: TexturedPart, face: int, size: float) -> None:
+    """Replace a triangle by a ring of 6 around a missing inner triangle of longest edge ~size."""
+    a, b, c = part.faces[face]
+    ta, tb, tc = part.face_uvs[face]
+    tri = part.vertices[[a, b, c]]
+    longest = np.linalg.norm(tri - np.roll(tri, 1, axis=0), axis=1).max()
+    s = min(0.5, size / max(longest, 1e-12))
+    centre, uv_centre = tri.mean(axis=0), part.uvs[[ta, tb, tc]].mean(axis=0)
+    n, m = len(part.vertices), len(part.uvs)
+    part.vertices = np.concatenate([part.vertices, centre + s * (tri - centre)])
+    part.uvs = np.concatenate([part.uvs, uv_centre + s * (part.uvs[[ta, tb, tc]] - uv_centre)])
+    ring, ring_uv = [], []
+    for (p, q), (i, j) in zip(((a, b), (b, c), (c, a)), ((0, 1), (1, 2), (2, 0))):
+        ring += [(p, q, n + j), (p, n + j, n + i)]
+    for (p, q), (i, j) in zip(((ta, tb), (tb, tc), (tc, ta)), ((0, 1), (1, 2), (2, 0))):
+        ring_uv += [(p, q, m + j), (p, m + j, m + i)]
+    keep = np.arange(len(part.faces)) != face
+    part.faces = np.concatenate([part.faces[keep], ring])
+    part.face_uvs = np.concatenate([part.face_uvs[keep], ring_uv])
+
+
 def add_defects(model: Model, internal: TexturedPart, rng: np.random.Generator,
                 primitive: bool = False) -> Model:
-    """The defects of real ShapeNet files, applied in place; primitives get the mild ones only."""
+    """The defects of real ShapeNet files, applied in place to a unit-normalised model (the
+    internal part already normalised with it); primitives get the mild ones only."""
     parts = model.parts
     main = parts[0]
     # A crack: the faces on one side of a random plane get their own copies of their vertices.
@@ -365,13 +387,9 @@ def add_defects(model: Model, internal: TexturedPart, rng: np.random.Generator,
     main.vertices = np.concatenate([main.vertices, main.vertices[moved]])
     main.faces = np.where(side[:, None], remap[main.faces], main.faces)
     if not primitive:
-        # Small holes: drop a few of the smallest faces of the main part.
-        areas = np.linalg.norm(np.cross(*(main.vertices[main.faces[:, k]] - main.vertices[main.faces[:, 0]]
-                                          for k in (1, 2))), axis=1)
-        small = np.argsort(areas)[len(areas) // 10: len(areas) // 3]
-        drop = rng.choice(small, size=min(len(small), int(rng.integers(1, 4))), replace=False)
-        keep = np.setdiff1d(np.arange(len(main.faces)), drop)
-        main.faces, main.face_uvs = main.faces[keep], main.face_uvs[keep]
+        # Small holes (longest edge ~1 mm at ObMan scale), and an internal part.
+        for face in rng.choice(len(main.faces), size=int(rng.integers(1, 4)), replace=False):
+            _punch_hole(main, int(face), rng.uniform(0.002, 0.005))
         parts.append(internal)
     for part in parts:
         # Inconsistent winding, then duplicate faces (some reversed).
@@ -389,22 +407,21 @@ def add_defects(model: Model, internal: TexturedPart, rng: np.random.Generator,
 
 # ---------------------------------------------------------------- writing
 
-def normalise(parts: list[TexturedPart]) -> tuple[np.ndarray, np.ndarray]:
-    """Centre on the bounding box and scale its diagonal to 1, as ShapeNetCore.v2 does (in place)."""
+def normalise(parts: list[TexturedPart], internal: TexturedPart) -> None:
+    """Centre on the bounding box and scale its diagonal to 1, as ShapeNetCore.v2 does (in place);
+    the internal part moves with the others."""
     allv = np.concatenate([p.vertices for p in parts])
     lo, hi = allv.min(axis=0), allv.max(axis=0)
     centre, diag = (lo + hi) / 2, np.linalg.norm(hi - lo)
-    for p in parts:
+    for p in parts + [internal]:
         p.vertices = (p.vertices - centre) / diag
-    return (lo - centre) / diag, (hi - centre) / diag
 
 
 def build_model(category: str, rng: np.random.Generator) -> Model:
     """One unit-normalised model of a category, defects included."""
     model, internal = BUILDERS[category](rng)
-    model = add_defects(model, internal, rng, primitive=category in PRIMITIVES)
-    normalise(model.parts)
-    return model
+    normalise(model.parts, internal)
+    return add_defects(model, internal, rng, primitive=category in PRIMITIVES)
 
 
 def model_id(category: str, index: int, seed: int) -> str:
