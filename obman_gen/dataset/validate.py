@@ -1,0 +1,379 @@
+"""`obman-gen validate`: every sample of a dataset checked against its own labels.
+
+Checks per sample (names as reported):
+- ``files``: the images, segm, depth and meta exist (and depth_exr when the split has that folder);
+- ``shapes``: image sizes agree with each other and with dataset.json, label arrays have their shapes,
+  values are finite, K agrees with dataset.json;
+- ``segm``: labels are 0-24 or 100; the object-alone channel holds only 0/100, the object-hidden
+  channel no 100, and the full channel's object pixels lie inside the object-alone ones;
+- ``depth``: depth_min (FAR) >= depth_max (NEAR) per channel; depth foreground == segm foreground;
+  the decoded PNG equals depth_exr within one quantisation step ((far - near) / 254), and the
+  PNG's [near, far] equals the EXR's foreground range;
+- ``coords_2d``: equals project(K, cam_extr @ coords_3d) within 1e-3 px;
+- ``hand_verts``: per channel full and object-hidden, a vertex is visible when its depth is within
+  VISIBLE_TOL_M (plus one PNG step when depth comes from the PNG) of the depth map at its pixel;
+  at least HAND_SHARE_MIN of the visible vertices fall on hand labels (21-24) or their 3x3
+  neighbourhood, and in the object-hidden channel at least VISIBLE_MIN of the in-image vertices
+  are visible (a depth map that does not belong to the hand fails here);
+- ``visibility``: obj_visibility_ratio == full object pixels / object-alone object pixels (1e-6);
+- ``object_mask``: IoU of the object-alone mask (never occluded) with the silhouette of the raw
+  object file at obj_path, as rendered, >= OBJECT_IOU_MIN, and with the watertight mesh (when the
+  sample names one) >= WATERTIGHT_IOU_MIN.
+Samples run in worker processes; the report gives per-sample milliseconds.
+"""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+import os
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from obman_gen.dataset.reader import PASS_NAMES, DatasetError, ObManDataset
+from obman_gen.dataset.writer import DEPTH_KEY_PREFIX
+from obman_gen.scene.camera import CAM_EXTR
+
+SPLITS = ("train", "val", "test")
+COORDS_2D_TOL_PX = 1e-3
+VISIBLE_TOL_M = 0.004
+HAND_SHARE_MIN = 0.95
+VISIBLE_MIN = 0.10
+OBJECT_IOU_MIN = 0.95  # the raw mesh at obj_path, as rendered (ours: exactly 1)
+WATERTIGHT_IOU_MIN = 0.85  # the closed mesh differs from the raw one by its offset and repairs
+HAND_LABELS = (21, 22, 23, 24)
+OBJECT_LABEL = 100
+CHECKS = ("files", "shapes", "segm", "depth", "coords_2d", "hand_verts", "visibility", "object_mask")
+
+
+def project_cv(K: np.ndarray, points_blender: np.ndarray, cam_extr: np.ndarray = CAM_EXTR) -> np.ndarray:
+    p = points_blender @ np.asarray(cam_extr)[:3, :3].T
+    uv = p @ np.asarray(K).T
+    return uv[:, :2] / uv[:, 2:3]
+
+
+def rasterize_silhouette(uv: np.ndarray, faces: np.ndarray, height: int, width: int) -> np.ndarray:
+    """Boolean mask of the pixels whose centre (x + 0.5, y + 0.5) lies in a projected triangle.
+    Triangles are grouped by bounding-box size and tested against their box's pixel grid at once."""
+    mask = np.zeros((height, width), bool)
+    tri = uv[faces]  # (T, 3, 2)
+    lo = np.maximum(np.floor(tri.min(1) - 0.5).astype(int) + 1, 0)  # first pixel whose centre can be inside
+    hi = np.minimum(np.floor(tri.max(1) - 0.5).astype(int), [width - 1, height - 1])
+    keep = (hi >= lo).all(1)
+    tri, lo, hi = tri[keep], lo[keep], hi[keep]
+    size = (hi - lo).max(1) + 1
+    a, b, c = tri[:, 0], tri[:, 1], tri[:, 2]
+    area = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
+    s = 1
+    while len(size) and s < 2 * max(width, height, 1):
+        group = (size <= s) & (size > s // 2) if s > 1 else size <= 1
+        if group.any():
+            g = np.nonzero(group & (area != 0))[0]
+            off = np.arange(s)
+            px = lo[g, 0, None, None] + off[None, None, :]  # (G, 1, s)
+            py = lo[g, 1, None, None] + off[None, :, None]  # (G, s, 1)
+            x, y = px + 0.5, py + 0.5
+            sign = np.sign(area[g])[:, None, None]
+            inside = np.ones((len(g), s, s), bool)
+            for p, q in ((a, b), (b, c), (c, a)):
+                e = (q[g, 0] - p[g, 0])[:, None, None] * (y - p[g, 1][:, None, None]) - \
+                    (q[g, 1] - p[g, 1])[:, None, None] * (x - p[g, 0][:, None, None])
+                inside &= e * sign >= 0
+            inside &= (px <= hi[g, 0, None, None]) & (py <= hi[g, 1, None, None])
+            gi, yi, xi = np.nonzero(inside)
+            mask[py[gi, yi, 0], px[gi, 0, xi]] = True
+        s *= 2
+    return mask
+
+
+def _dilate3(mask: np.ndarray) -> np.ndarray:
+    out = mask.copy()
+    padded = np.pad(mask, 1)
+    h, w = mask.shape
+    for dy in range(3):
+        for dx in range(3):
+            out |= padded[dy:dy + h, dx:dx + w]
+    return out
+
+
+@dataclass
+class SampleReport:
+    split: str
+    id: int
+    violations: list[tuple[str, str]] = field(default_factory=list)  # (check, message)
+    figures: dict = field(default_factory=dict)
+    ms: float = 0.0
+
+    def fail(self, check: str, message: str) -> None:
+        self.violations.append((check, message))
+
+
+def _expected(ds: ObManDataset) -> dict:
+    m = ds.manifest or {}
+    cam = m.get("camera", {})
+    return {"size": (cam["height"], cam["width"]) if "height" in cam else None,
+            "K": np.asarray(cam["K"], float) if "K" in cam else None,
+            "num_verts": int(m["hand"]["num_verts"]) if "num_verts" in m.get("hand", {}) else None,
+            "exr": (ds.split_dir / "depth_exr").is_dir()}
+
+
+def check_sample(ds: ObManDataset, k: int, expected: dict | None = None) -> SampleReport:
+    """All checks of one sample (see the module docstring)."""
+    expected = _expected(ds) if expected is None else expected
+    t0 = time.perf_counter()
+    rep = SampleReport(ds.split, ds.ids[k])
+    try:
+        _check(ds, k, expected, rep)
+    except (DatasetError, KeyError, ValueError, OSError) as exc:
+        rep.fail("files", f"{type(exc).__name__}: {exc}")
+    rep.ms = 1e3 * (time.perf_counter() - t0)
+    return rep
+
+
+def _check(ds: ObManDataset, k: int, expected: dict, rep: SampleReport) -> None:
+    from PIL import Image
+
+    paths = ds.paths(k)
+    kinds = ["full", "hand", "obj", "segm", "depth"] + (["depth_exr"] if expected["exr"] else [])
+    missing = [str(paths[kind]) for kind in kinds if not paths[kind].is_file()]
+    if missing:
+        rep.fail("files", f"missing {missing}")
+        return
+    meta = ds.meta(k)
+    # ---- shapes
+    sizes = {}
+    for kind in ("full", "hand", "obj", "segm", "depth"):
+        with Image.open(paths[kind]) as im:
+            sizes[kind] = (im.size[1], im.size[0], len(im.getbands()))
+    hw = {s[:2] for s in sizes.values()}
+    if len(hw) != 1 or any(s[2] != 3 for s in sizes.values()):
+        rep.fail("shapes", f"image sizes (H, W, channels) differ or are not 3-channel: {sizes}")
+        return
+    H, W = hw.pop()
+    if expected["size"] and (H, W) != tuple(expected["size"]):
+        rep.fail("shapes", f"images are {H}x{W}, dataset.json says {expected['size'][0]}x{expected['size'][1]}")
+    shapes = {"coords_3d": (21, 3), "coords_2d": (21, 2), "affine_transform": (4, 4)}
+    nv = expected["num_verts"]
+    arrays = {}
+    for key, shape in list(shapes.items()) + [("verts_3d", (nv, 3) if nv else (None, 3))]:
+        if key == "affine_transform" and "obj_path" not in meta:
+            continue
+        a = np.asarray(meta[key], float)
+        if a.ndim != 2 or any(e is not None and e != g for e, g in zip(shape, a.shape)):
+            rep.fail("shapes", f"meta {key!r} has shape {a.shape}, expected {shape}")
+            return
+        if not np.isfinite(a).all():
+            rep.fail("shapes", f"meta {key!r} has NaN or infinite values")
+            return
+        arrays[key] = a
+    K = ds.K(k, meta)
+    if expected["K"] is not None and not np.allclose(K, expected["K"], atol=1e-4):
+        rep.fail("shapes", f"cam_calib {K.tolist()} differs from dataset.json's K {expected['K'].tolist()}")
+    cam_extr = np.asarray(meta.get("cam_extr", CAM_EXTR), float)
+    # ---- segm
+    segm = ds.segm(k)
+    values = np.unique(np.concatenate([s.ravel() for s in segm.values()]))
+    bad = [int(v) for v in values if not (v <= 24 or v == OBJECT_LABEL)]
+    if bad:
+        rep.fail("segm", f"labels {bad} are not 0-24 or 100")
+    if np.any((segm["obj"] != 0) & (segm["obj"] != OBJECT_LABEL)):
+        rep.fail("segm", "object-alone channel (array channel 2, PIL red) holds labels other than 0/100: "
+                         "channels swapped?")
+    if np.any(segm["hand"] == OBJECT_LABEL):
+        rep.fail("segm", "object-hidden channel (array channel 1) shows the object")
+    if np.any((segm["full"] == OBJECT_LABEL) & (segm["obj"] != OBJECT_LABEL)):
+        rep.fail("segm", "object pixels of the full channel lie outside the object-alone mask")
+    # ---- depth
+    png = ds.depth_from_png(k, meta)
+    steps = {}
+    for name in PASS_NAMES:
+        far, near = float(meta[f"{DEPTH_KEY_PREFIX[name]}depth_min"]), float(meta[f"{DEPTH_KEY_PREFIX[name]}depth_max"])
+        steps[name] = abs(far - near) / 254.0
+        if far < near:
+            rep.fail("depth", f"{DEPTH_KEY_PREFIX[name]}depth_min {far:.4f} < {DEPTH_KEY_PREFIX[name]}depth_max "
+                              f"{near:.4f}: the keys must be swapped as in the release (depth_min = FAR)")
+        if np.any((png[name] > 0) != (segm[name] > 0)):
+            n = int(np.count_nonzero((png[name] > 0) != (segm[name] > 0)))
+            rep.fail("depth", f"channel {name}: depth foreground differs from segm foreground at {n} pixels")
+    if ds.has_depth_exr(k):
+        depth = ds.depth(k, meta)
+        for name in PASS_NAMES:
+            d = depth[name]
+            if d.shape != (H, W):
+                rep.fail("shapes", f"depth_exr channel {name} is {d.shape}, images are {(H, W)}")
+                return
+            fg = d > 0
+            if np.any(fg != (png[name] > 0)):
+                rep.fail("depth", f"channel {name}: PNG and EXR foregrounds differ")
+                continue
+            if fg.any():
+                err = float(np.abs(png[name] - d)[fg].max())
+                rep.figures[f"depth_png_err_steps_{name}"] = err / max(steps[name], 1e-12)
+                if err > steps[name] + 1e-6:
+                    rep.fail("depth", f"channel {name}: decoded PNG differs from EXR by {err * 1e3:.3f} mm, "
+                                      f"more than one step ({steps[name] * 1e3:.3f} mm)")
+                far, near = float(meta[f"{DEPTH_KEY_PREFIX[name]}depth_min"]), float(meta[f"{DEPTH_KEY_PREFIX[name]}depth_max"])
+                if abs(far - d[fg].max()) > 1e-5 or abs(near - d[fg].min()) > 1e-5:
+                    rep.fail("depth", f"channel {name}: [near, far] keys ({near:.5f}, {far:.5f}) are not the EXR's "
+                                      f"range ({d[fg].min():.5f}, {d[fg].max():.5f})")
+        depth_tol = {name: VISIBLE_TOL_M for name in PASS_NAMES}
+    else:
+        depth = png
+        depth_tol = {name: VISIBLE_TOL_M + steps[name] for name in PASS_NAMES}
+    # ---- coords_2d
+    uv_kp = project_cv(K, arrays["coords_3d"], cam_extr)
+    err = float(np.abs(uv_kp - arrays["coords_2d"]).max())
+    rep.figures["coords_2d_err_px"] = err
+    if err > COORDS_2D_TOL_PX:
+        rep.fail("coords_2d", f"coords_2d differs from the projection of coords_3d by up to {err:.4f} px")
+    # ---- hand vertices on hand pixels
+    verts = arrays["verts_3d"]
+    uv = project_cv(K, verts, cam_extr)
+    z = (verts @ cam_extr[:3, :3].T)[:, 2]
+    ix = np.floor(uv).astype(np.int64)
+    inside = (ix[:, 0] >= 0) & (ix[:, 0] < W) & (ix[:, 1] >= 0) & (ix[:, 1] < H) & (z > 0)
+    px, py, zi = ix[inside, 0], ix[inside, 1], z[inside]
+    for name in ("hand", "full"):
+        d = depth[name][py, px]
+        visible = (d > 0) & (np.abs(zi - d) < depth_tol[name])
+        near_hand = _dilate3(np.isin(segm[name], HAND_LABELS))[py, px]
+        frac = float(visible.mean()) if len(zi) else 0.0
+        share = float(near_hand[visible].mean()) if visible.any() else 0.0
+        rep.figures[f"hand_visible_{name}"], rep.figures[f"hand_share_{name}"] = frac, share
+        if name == "hand" and frac < VISIBLE_MIN:
+            rep.fail("hand_verts", f"channel {name}: only {frac:.1%} of the hand vertices agree with the depth map "
+                                   f"(at least {VISIBLE_MIN:.0%} expected): depth or verts_3d wrong")
+        elif visible.any() and share < HAND_SHARE_MIN:
+            rep.fail("hand_verts", f"channel {name}: {share:.1%} of the visible hand vertices land on hand labels "
+                                   f"(at least {HAND_SHARE_MIN:.0%} expected)")
+    # ---- visibility ratio
+    alone = int(np.count_nonzero(segm["obj"] == OBJECT_LABEL))
+    seen = int(np.count_nonzero(segm["full"] == OBJECT_LABEL))
+    if "obj_visibility_ratio" in meta:
+        ratio = seen / alone if alone else 0.0
+        if abs(float(meta["obj_visibility_ratio"]) - ratio) > 1e-6:
+            rep.fail("visibility", f"obj_visibility_ratio {float(meta['obj_visibility_ratio']):.6f} but the masks "
+                                   f"give {seen}/{alone} = {ratio:.6f}")
+    # ---- object mask vs the projected meshes
+    if "obj_path" in meta:
+        obj = segm["obj"] == OBJECT_LABEL
+        meshes = {"object_iou": (ds.object_mesh(k, meta), OBJECT_IOU_MIN)}
+        watertight = ds.watertight_mesh(k, meta)
+        if watertight is not None:
+            meshes["object_iou_watertight"] = (watertight, WATERTIGHT_IOU_MIN)
+        for key, ((verts, faces), minimum) in meshes.items():
+            sil = rasterize_silhouette(project_cv(K, verts, cam_extr), faces, H, W)
+            union = int(np.count_nonzero(sil | obj))
+            iou = int(np.count_nonzero(sil & obj)) / union if union else 1.0
+            rep.figures[key] = iou
+            if iou < minimum:
+                rep.fail("object_mask", f"object-alone mask vs projected {'watertight ' if 'water' in key else ''}"
+                                        f"object mesh: IoU {iou:.3f} < {minimum}")
+
+
+# ---------------------------------------------------------------------- the whole dataset
+_WORKER: dict = {}
+
+
+def _worker_init(root: str, shapenet_root) -> None:
+    _WORKER.clear()
+    _WORKER.update(root=root, shapenet_root=shapenet_root, datasets={})
+
+
+def _worker_check(job: tuple[str, int]) -> SampleReport:
+    split, k = job
+    cache = _WORKER["datasets"]
+    if split not in cache:
+        ds = ObManDataset(_WORKER["root"], split, shapenet_root=_WORKER["shapenet_root"])
+        cache[split] = (ds, _expected(ds))
+    ds, expected = cache[split]
+    return check_sample(ds, k, expected)
+
+
+def dataset_splits(root) -> list[str]:
+    from pathlib import Path
+
+    found = [s for s in SPLITS if (Path(root) / s / "meta").is_dir()]
+    if not found:
+        raise DatasetError(f"{root}: no split folder with meta/ (expected {root}/train/meta/*.pkl or val/test)")
+    return found
+
+
+def run_checks(root, workers: int | None = None, shapenet_root=None, progress: bool = False) -> list[SampleReport]:
+    """Check every sample of every split; `workers` processes (default: the CPU count)."""
+    jobs = [(s, k) for s in dataset_splits(root) for k in range(len(ObManDataset(root, s)))]
+    import OpenEXR  # noqa: F401  imported once here, not in every worker (trimesh takes ~2 s)
+    import trimesh  # noqa: F401
+
+    import obman_gen.scene.object_mesh  # noqa: F401
+    workers = max(1, min(workers or os.cpu_count() or 1, len(jobs) or 1))
+    if workers == 1:
+        _worker_init(str(root), shapenet_root)
+        it = map(_worker_check, jobs)
+        pool = None
+    else:
+        pool = mp.get_context("fork").Pool(workers, _worker_init, (str(root), shapenet_root))
+        it = pool.imap(_worker_check, jobs, chunksize=max(1, min(32, len(jobs) // (4 * workers))))
+    try:
+        if progress:
+            from tqdm import tqdm
+
+            it = tqdm(it, total=len(jobs), desc="validate", unit="sample")
+        return list(it)
+    finally:
+        if pool is not None:
+            pool.close()
+            pool.join()
+
+
+def summarise(reports: list[SampleReport], seconds: float, workers: int) -> dict:
+    counts = {c: 0 for c in CHECKS}
+    for r in reports:
+        for check in {c for c, _ in r.violations}:
+            counts[check] += 1
+    ms = np.array([r.ms for r in reports]) if reports else np.zeros(1)
+    figures = {}
+    for key in sorted({k for r in reports for k in r.figures}):
+        v = np.array([r.figures[key] for r in reports if key in r.figures])
+        figures[key] = {"min": float(v.min()), "median": float(np.median(v)), "max": float(v.max())}
+    return {
+        "samples": len(reports),
+        "failed_samples": sum(bool(r.violations) for r in reports),
+        "violations_by_check": counts,
+        "violations": [{"split": r.split, "id": r.id, "check": c, "message": m} for r in reports for c, m in r.violations],
+        "figures": figures,
+        "timing": {"seconds": round(seconds, 3), "workers": workers,
+                   "ms_per_sample_mean": round(float(ms.mean()), 2),
+                   "ms_per_sample_median": round(float(np.median(ms)), 2),
+                   "ms_per_sample_p95": round(float(np.percentile(ms, 95)), 2),
+                   "wall_ms_per_sample": round(1e3 * seconds / max(1, len(reports)), 2)},
+    }
+
+
+def format_report(summary: dict, root, max_lines: int = 50) -> str:
+    t = summary["timing"]
+    lines = [f"{root}: {summary['samples']} samples, {summary['failed_samples']} with violations "
+             f"({t['seconds']} s, {t['workers']} workers; per sample per worker {t['ms_per_sample_median']} ms median, "
+             f"{t['ms_per_sample_p95']} ms p95; "
+             f"{t['wall_ms_per_sample']} ms wall per sample)"]
+    lines += [f"  {check:12s} {n} samples failed" for check, n in summary["violations_by_check"].items()]
+    for key, f in summary["figures"].items():
+        lines.append(f"  {key:28s} min {f['min']:.4g}  median {f['median']:.4g}  max {f['max']:.4g}")
+    for v in summary["violations"][:max_lines]:
+        lines.append(f"  {v['split']}/{v['id']:08d} {v['check']}: {v['message']}")
+    if len(summary["violations"]) > max_lines:
+        lines.append(f"  ... {len(summary['violations']) - max_lines} more (use --json for all)")
+    return "\n".join(lines)
+
+
+def validate_dataset(root, as_json: bool = False, workers: int | None = None, shapenet_root=None,
+                     progress: bool = False) -> tuple[str | dict, bool]:
+    """(report text, or the report dict when `as_json`; True when no sample has a violation)."""
+    t0 = time.perf_counter()
+    reports = run_checks(root, workers, shapenet_root, progress)
+    used = max(1, min(workers or os.cpu_count() or 1, len(reports) or 1))
+    summary = summarise(reports, time.perf_counter() - t0, used)
+    ok = summary["failed_samples"] == 0 and summary["samples"] > 0
+    summary["ok"] = ok
+    return (summary if as_json else format_report(summary, root)), ok

@@ -1,0 +1,70 @@
+"""The reader on hand-built ObMan-format splits (released layout, and ours with depth_exr)."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from obman_gen.dataset import ObManDataset
+from obman_gen.dataset.reader import DatasetError, to_cv_frame
+from test_dataset_synthetic import FOCAL, SIZE, build_dataset
+
+
+@pytest.fixture(scope="module", params=["release", "ours"])
+def built(request, tmp_path_factory):
+    root = tmp_path_factory.mktemp(request.param)
+    samples = build_dataset(root, exr=request.param == "ours")
+    return root, samples, request.param
+
+
+def test_ids_and_labels(built):
+    root, samples, kind = built
+    ds = ObManDataset(root / "data", "train", shapenet_root=root / "shapenet")
+    assert ds.ids == [0, 2, 5] and len(ds) == 3  # gaps in the numbering are fine
+    for k, i in enumerate(ds.ids):
+        truth = samples[i]
+        s = ds[k]
+        assert s["id"] == i
+        for name, lab in zip(("full", "hand", "obj"), truth["segm"]):
+            np.testing.assert_array_equal(s["segm"][name], lab)
+        for name, d in zip(("full", "hand", "obj"), truth["depth"]):
+            fg = d > 0
+            np.testing.assert_array_equal(s["depth"][name] > 0, fg)
+            step = (d[fg].max() - d[fg].min()) / 254
+            tol = 1e-6 if kind == "ours" else step / 2 + 1e-6  # EXR exact, PNG within half a step
+            assert np.abs(s["depth"][name] - d)[fg].max() <= tol
+        np.testing.assert_allclose(s["K"], [[FOCAL, 0, SIZE / 2], [0, FOCAL, SIZE / 2], [0, 0, 1]])
+        np.testing.assert_allclose(s["obj_verts"], truth["obj_verts"], atol=1e-6)
+        np.testing.assert_allclose(s["coords_3d"], truth["meta"]["coords_3d"], atol=0)
+        assert s["rgb"].shape == s["rgb_hand"].shape == s["rgb_obj"].shape == (SIZE, SIZE, 3)
+        # all 3D labels are in the Blender camera frame: in front of the camera means z < 0
+        assert (s["verts_3d"][:, 2] < 0).all() and (to_cv_frame(s["verts_3d"])[:, 2] > 0).all()
+
+
+def test_missing_shapenet_model_says_what_to_do(built):
+    root, _, _ = built
+    ds = ObManDataset(root / "data", "train")
+    with pytest.raises(DatasetError, match="shapenet_root"):
+        ds.object_mesh(0)
+    s = ds.sample(0, with_object=False)  # everything but the object still reads
+    assert "obj_verts" not in s and s["segm"]["obj"].shape == (SIZE, SIZE)
+
+
+def test_not_a_dataset(tmp_path):
+    with pytest.raises(DatasetError, match="meta"):
+        ObManDataset(tmp_path, "train")
+
+
+def test_torch_wrapper_imports_torch_only_when_used(built):
+    root, _, _ = built
+    code = ("import sys; from obman_gen.dataset import ObManDataset; "
+            f"ds = ObManDataset({str(root / 'data')!r}, 'train', shapenet_root={str(root / 'shapenet')!r}); ds[0]; "
+            "assert 'torch' not in sys.modules; print('ok')")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=".")
+    assert out.stdout.strip() == "ok", out.stderr
+    pytest.importorskip("torch")
+    tds = ObManDataset(root / "data", "train", shapenet_root=root / "shapenet").torch_dataset(transform=lambda s: s["coords_2d"])
+    assert len(tds) == 3 and tds[1].shape == (21, 2)
