@@ -2,12 +2,15 @@
 from __future__ import annotations
 
 import multiprocessing
+import os
 import traceback
 
 from obman_gen.render.scene import RenderResult, RenderScene, RenderSettings
 
 
 def _serve(conn, settings: RenderSettings) -> None:
+    # Blender reports every saved file on stdout; keep the parent's progress bar readable.
+    os.dup2(os.open(os.devnull, os.O_WRONLY), 1)
     from obman_gen.render.cycles import Renderer  # imports bpy, in the child only
 
     renderer = Renderer(settings)
