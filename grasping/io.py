@@ -6,7 +6,8 @@ palm_contact, G, max_penetration_mm, seed}``. Poses, points and normals are in t
 watertight object mesh, metres; ``mano_pose`` is MANO's (global axis-angle, then 15 joints in MANO
 order index, middle, pinky, ring, thumb; no PCA mean added); a vertex goes to
 ``G_j [I | -J_j] v + mano_trans`` (the global rotation is about the wrist joint). ``normal`` is the
-object's unit inward normal at ``point``. ``N_p`` counts the palm.
+object's unit inward normal at ``point``. ``N_p`` counts the palm. ``seed`` is the object's search
+seed: ``GraspSearch(...).run(seed)`` with the same hand, object and parameters rebuilds the file.
 
 ObMan's released files (read by obman_render's ``read_grasp_folder``): the same wrapper; each grasp
 has ``pose`` (GraspIt wrist: x, y, z, qx, qy, qz, qw), ``dofs`` (20 GraspIt DOF, rad), ``mano_pose``

@@ -71,14 +71,14 @@ def _mesh_path(entry: dict, catalog_dir: Path | None) -> Path:
 
 
 def grasp_one(entry: dict, hand: RigidHand, pca, params: SearchParams, seed: int, out_dir: Path,
-              catalog_dir: Path | None = None) -> dict:
+              catalog_dir: Path | None = None, object_scale: float = 1.0) -> dict:
     """Search one catalog object; returns its summary row (``cached`` True when nothing was redone)."""
     name = f"{entry['class_id']}_{entry['id']}"
     out_path, stats_path = out_dir / f"{name}.json", out_dir / f"{name}.stats.json"
     mesh_path = _mesh_path(entry, catalog_dir)
     if not mesh_path.is_file():
         raise ObmanError(f"object {entry['id']}: watertight mesh {mesh_path} not found; rebuild the objects catalog")
-    key = _digest(STAGE_VERSION, entry, hashlib.sha256(mesh_path.read_bytes()).hexdigest(), _hand_digest(hand, pca),
+    key = _digest(STAGE_VERSION, entry, object_scale, hashlib.sha256(mesh_path.read_bytes()).hexdigest(), _hand_digest(hand, pca),
                   asdict(params), int(seed))
     if out_path.is_file() and stats_path.is_file():
         stats = json.loads(stats_path.read_text())
@@ -93,7 +93,7 @@ def grasp_one(entry: dict, hand: RigidHand, pca, params: SearchParams, seed: int
     records = [grasp_record(g, hand, hand.side, obj_seed) for g in result.grasps]
     kept_stats = [{k: r[k] for k in ("epsilon", "volume", "N_p", "palm_contact", "G", "max_penetration_mm")}
                   for r in records]
-    write_object_grasps(out_path, entry["class_id"], entry["id"], entry.get("scale", 1.0), records)
+    write_object_grasps(out_path, entry["class_id"], entry["id"], entry.get("scale", object_scale), records)
     rows = result.evaluated
     summary = {"object_id": entry["id"], "class_id": entry["class_id"], "kept": len(records),
                "force_closure_kept": sum(r["epsilon"] > 0 for r in records), "evaluated": len(rows),
@@ -106,9 +106,11 @@ def grasp_one(entry: dict, hand: RigidHand, pca, params: SearchParams, seed: int
 
 
 def build_grasps(catalog_entries, hand_model, cfg, seed: int, out_dir, progress: bool = True,
-                 catalog_dir=None) -> dict:
+                 catalog_dir=None, object_scale: float = 1.0) -> dict:
     """Grasp files for every ``status == 'ok'`` catalog entry; returns a summary with per-object rows
-    and the errors (object id -> message). ``cfg`` is the recipe's GraspConfig (fields by name)."""
+    and the errors (object id -> message). ``cfg`` is the recipe's GraspConfig (fields by name);
+    ``object_scale`` (the recipe's objects.scale) is written as ``object_scale`` unless an entry has
+    its own ``scale``. Bump STAGE_VERSION when a code change alters the grasps (it keys the cache)."""
     from tqdm import tqdm
 
     out_dir = Path(out_dir)
@@ -120,7 +122,7 @@ def build_grasps(catalog_entries, hand_model, cfg, seed: int, out_dir, progress:
     for entry in tqdm(entries, desc="grasps", unit="object", disable=not progress):
         try:
             rows.append(grasp_one(entry, hand, pca, params, seed, out_dir,
-                                  Path(catalog_dir) if catalog_dir else None))
+                                  Path(catalog_dir) if catalog_dir else None, object_scale))
         except Exception as exc:  # one bad object never stops the batch; its error is recorded
             errors[str(entry.get("id"))] = f"{type(exc).__name__}: {exc}"
     write_json_atomic(out_dir / "grasp_errors.json", errors)
@@ -148,8 +150,9 @@ def read_catalog(catalog_path) -> list[dict]:
     return entries
 
 
-def build_grasps_from_catalog(catalog_path, hand_model, cfg, seed: int, out_dir, progress: bool = True) -> dict:
+def build_grasps_from_catalog(catalog_path, hand_model, cfg, seed: int, out_dir, progress: bool = True,
+                              object_scale: float = 1.0) -> dict:
     """:func:`build_grasps` over a catalog.jsonl; relative mesh paths are taken from its folder."""
     catalog_path = Path(catalog_path)
     return build_grasps(read_catalog(catalog_path), hand_model, cfg, seed, out_dir, progress,
-                        catalog_dir=catalog_path.parent)
+                        catalog_dir=catalog_path.parent, object_scale=object_scale)

@@ -74,3 +74,21 @@ def test_built_in_hand_forward_reproduces_the_rigid_hand_pose():
     ours = hand.skin(hand.forward(R, t, q))
     theirs = model.forward(hand.mano_pose(R, q), trans=t).verts
     np.testing.assert_allclose(ours, theirs, atol=1e-6)
+
+
+def test_object_scale_and_side_mismatch(tmp_path):
+    mesh_path = tmp_path / "cap.obj"
+    trimesh.creation.capsule(height=0.1, radius=0.02).export(mesh_path)
+    catalog = tmp_path / "catalog.jsonl"
+    catalog.write_text(json.dumps({"id": "c", "class_id": "02946921", "split": "train", "watertight_path": "cap.obj",
+                                   "com": [0, 0, 0], "max_radius_m": 0.07, "status": "ok"}) + "\n")
+    from obman_gen.grasps import build_grasps_from_catalog
+
+    model = BoxHandModel()
+    cfg = SimpleNamespace(**{**vars(CFG), "anneal_steps": 0})
+    summary = build_grasps_from_catalog(catalog, model, cfg, 1, tmp_path / "g", progress=False, object_scale=0.2)
+    assert summary["failed"] == 0
+    assert json.loads((tmp_path / "g" / "02946921_c.json").read_text())["object_scale"] == 0.2
+    model.side = "left"
+    with pytest.raises(Exception, match="right hand"):
+        build_grasps_from_catalog(catalog, model, cfg, 1, tmp_path / "g", progress=False)
