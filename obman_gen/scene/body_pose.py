@@ -27,6 +27,7 @@ from obman_gen.errors import ObmanError
 from obman_gen.models.body import load_body
 from obman_gen.models.hand import HandModel
 from obman_gen.recipe import Recipe
+from obman_gen.scene.labels import face_labels
 from obman_gen.scene.spec import SceneSpec
 
 MAX_POSE_TRIES = 30
@@ -69,7 +70,7 @@ class BodyPoser:
         layout = self.model.pose_layout
         self._slot = {layout.joint_names[j]: k for k, j in enumerate(layout.body_joints)}
         self._hand_idx = np.concatenate([[layout.wrist_joints[self.side]], layout.hand_joints[self.side]])
-        self.face_labels = self._face_labels()
+        self.face_labels = face_labels(self.model.part_labels, self.model.faces)
         # The built-in body contains the built-in hand's mesh (vertex for vertex): label what is rendered.
         self.same_hand_topology = self.name == "anny-body" and hand.name == "anny-hand"
         if recipe.pose.source == "motion":
@@ -82,13 +83,6 @@ class BodyPoser:
         labels = self.model.part_labels
         self._torso = np.flatnonzero(np.isin(labels, TORSO_PARTS))
         self._arm = np.flatnonzero(np.isin(labels, ARM_PARTS[self.side]))
-
-    def _face_labels(self) -> np.ndarray:
-        """Per face: the label most of its vertices carry (the first vertex's on a three-way tie)."""
-        lab = self.model.part_labels[self.model.faces]
-        out = lab[:, 0].copy()
-        out[lab[:, 1] == lab[:, 2]] = lab[lab[:, 1] == lab[:, 2], 1]
-        return out
 
     def shape(self, rng: np.random.Generator) -> np.ndarray:
         n = self.model.mesh.num_shape

@@ -14,6 +14,15 @@ from obman_gen.scene.camera import CAM_EXTR, project
 from obman_gen.scene.spec import SceneSpec
 
 
+def face_labels(vertex_labels: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """Per face, the segmentation value most of its vertices carry (the first vertex's on a tie)."""
+    lab = np.asarray(vertex_labels)[faces]
+    out = lab[:, 0].copy()
+    pair = lab[:, 1] == lab[:, 2]
+    out[pair] = lab[pair, 1]
+    return out.astype(np.uint8)
+
+
 def _background_name(bg: dict) -> str:
     if bg["kind"] == "image":
         return bg["path"]

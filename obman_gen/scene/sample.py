@@ -31,14 +31,13 @@ from obman_gen.models.kinematics import matrix_to_axis_angle, rigid_alignment
 from obman_gen.recipe import Recipe
 from obman_gen.scene import appearance
 from obman_gen.scene.camera import intrinsics, project
+from obman_gen.scene.labels import face_labels, sample_meta
 from obman_gen.scene.lighting import sample_lighting
 from obman_gen.scene.spec import (AppearanceSpec, BodySpec, CameraSpec, GraspSpec, HandSpec, ObjectSpec,
                                   SceneSpec, spec_from_dict, spec_to_dict)
 from obman_gen.seeds import sample_rng, sample_seed
 
 CENTRE_KEYPOINT = {"middle_mcp": KEYPOINT_NAMES.index("middle_mcp"), "wrist": 0}
-PALM_LABEL = {"right": 22, "left": 21}
-FINGER_LABEL = {"right": 24, "left": 23}
 
 
 def hand_centre(keypoints: np.ndarray, mode: str) -> np.ndarray:
@@ -194,8 +193,9 @@ class SceneSampler:
             meshes.append(self.body.render_mesh(spec, posed.body_verts))
         else:
             tex, uv = hand_texture(self.hand, spec.appearance, spec.seed)
+            labels = face_labels(self.hand.part_labels, self.hand.faces)
             meshes.append(RenderMesh(name="hand", role="hand", verts=posed.hand_verts, faces=self.hand.faces,
-                                     uv=uv, texture=tex, face_labels=hand_face_labels(self.hand)))
+                                     uv=uv, texture=tex, face_labels=labels))
         if spec.object is not None:
             T = np.asarray(spec.object.object_to_camera)
             for k, part in enumerate(load_textured_parts(spec.object.raw_path)):
@@ -219,16 +219,7 @@ class SceneSampler:
     # ------------------------------------------------------------------ labels
     def meta(self, spec: SceneSpec, posed: Posed) -> dict:
         """The label keys of FORMAT.md that do not come from the pixels (the writer adds those)."""
-        from obman_gen.scene.labels import sample_meta
-
         return sample_meta(spec, posed, self.hand, self.K)
-
-
-def hand_face_labels(hand: HandModel) -> np.ndarray:
-    """Palm (dominant skinning joint = wrist) or fingers, per face, for a hand rendered alone."""
-    vertex_palm = hand.joint_weights.argmax(1) == 0
-    palm = vertex_palm[hand.faces].sum(1) >= 2
-    return np.where(palm, PALM_LABEL[hand.side], FINGER_LABEL[hand.side]).astype(np.uint8)
 
 
 def _objects_with_grasps(products) -> dict[str, list[tuple[dict, list[dict]]]]:
