@@ -89,6 +89,20 @@ def recipe_keys(markdown: bool) -> None:
 
 
 @main.group()
+def models() -> None:
+    """Hand and body models: the one-time export of the built-in Anny rigs."""
+
+
+@models.command("export")
+def models_export() -> None:
+    """Export the built-in Anny hand (right, left) and body rigs into the cache, if missing."""
+    from obman_gen.models.rig_cache import ensure_rigs
+
+    for name, path in ensure_rigs("hand_right", "hand_left", "body").items():
+        click.echo(f"{name}: {path}")
+
+
+@main.group()
 def objects() -> None:
     """Object meshes: the processed, watertight catalog."""
 
