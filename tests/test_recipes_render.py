@@ -1,0 +1,43 @@
+"""Every shipped recipe renders, at tiny size, through the real stages (objects, grasps) and Blender.
+
+The ObMan-category recipes are shrunk to smoke's objects and grasp budget (same stage keys), so they
+share one cached catalog and one set of grasp files; the HIC recipes share one of two primitives.
+"""
+
+import pickle
+
+import pytest
+
+from obman_gen.recipe import RECIPES_DIR, load_recipe
+from obman_gen.run.execute import render_dataset
+
+pytestmark = pytest.mark.slow
+TINY = {"image.width": 48, "image.height": 48, "render.samples": 2, "render.threads": 2,
+        "dataset.seed": 7, "dataset.train": 3, "dataset.val": 0, "dataset.test": 0,
+        "grasp.candidates": 24, "grasp.anneal_steps": 20, "objects.per_class": 1,
+        "filter.min_hand_pixels": 20, "filter.min_obj_pixels": 20}
+
+
+@pytest.mark.parametrize("name", sorted(p.stem for p in RECIPES_DIR.glob("*.toml")))
+def test_shipped_recipe_renders(name, tmp_path):
+    recipe = load_recipe(name, TINY)
+    summary = render_dataset(recipe, tmp_path, ["train"], progress=False)
+    assert not summary.failed, summary.line()
+    assert summary.written + sum(summary.rejected.values()) == 3, summary.line()
+    metas = sorted((tmp_path / "train" / "meta").glob("*.pkl"))
+    assert len(metas) == summary.written
+    for path in metas:
+        meta = pickle.loads(path.read_bytes())
+        assert meta["coords_2d"].shape == (21, 2)
+        if recipe.objects.show:
+            assert meta["affine_transform"].shape == (4, 4)
+        else:
+            assert "affine_transform" not in meta
+    if name == "white_background" and metas:
+        import numpy as np
+        from PIL import Image
+
+        rgb = np.asarray(Image.open(tmp_path / "train" / "rgb" / f"{metas[0].stem}.jpg"), float)
+        segm_full = np.asarray(Image.open(tmp_path / "train" / "segm" / f"{metas[0].stem}.png"))[..., 2]
+        background = segm_full == 0
+        assert background.mean() > 0.2 and rgb[background].mean() > 240
