@@ -41,3 +41,19 @@ def test_shipped_recipe_renders(name, tmp_path):
         segm_full = np.asarray(Image.open(tmp_path / "train" / "segm" / f"{metas[0].stem}.png"))[..., 2]
         background = segm_full == 0
         assert background.mean() > 0.2 and rgb[background].mean() > 240
+
+
+def test_scene_command_prints_the_same_spec_twice():
+    import json
+    import subprocess
+    import sys
+
+    args = [sys.executable, "-m", "obman_gen.cli", "scene", "--recipe", "smoke", "--split", "train", "--index", "2"]
+    for k, v in TINY.items():
+        args += ["--set", f"{k}={v}"]
+    first = subprocess.run(args, capture_output=True, text=True, check=True).stdout
+    assert first == subprocess.run(args, capture_output=True, text=True, check=True).stdout
+    spec = json.loads(first)
+    assert spec["index"] == 2 and spec["split"] == "train" and len(spec["hand"]["pose"]) == 48
+    bad = subprocess.run([a if a != "2" else "99" for a in args], capture_output=True, text=True)
+    assert bad.returncode == 2 and "has indices 0..2" in bad.stderr
