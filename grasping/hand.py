@@ -21,7 +21,7 @@ import numpy as np
 import trimesh
 
 from .limits import CHAINS, CLOSE_SPEED, DOF_KINDS, limits_table
-from .rotations import axis_rotation, matrix_to_axis_angle
+from .rotations import matrix_to_axis_angle
 
 MANO_PARENTS = (-1, 0, 1, 2, 0, 4, 5, 0, 7, 8, 0, 10, 11, 0, 13, 14)
 CHAIN_JOINTS = ((1, 2, 3), (4, 5, 6), (7, 8, 9), (10, 11, 12), (13, 14, 15))  # CHAINS order

@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 import fcl
 import numpy as np
 
-from .contacts import Contact, find_contacts
+from .contacts import find_contacts
 from .hand import CHAIN_JOINTS, RigidHand
 from .objects import GraspObject
 from .quality import grasp_score, grasp_wrench_quality
@@ -113,8 +113,7 @@ class GraspSearch:
         self.contact_m = params.contact_mm * 1e-3
         self._creq = fcl.CollisionRequest()
         self._dreq = fcl.DistanceRequest()
-        lo, hi = hand.limits[:, 0], hand.limits[:, 1]
-        self.lo, self.hi = lo, hi
+        self.lo, self.hi = hand.limits[:, 0], hand.limits[:, 1]
         self.speeds = hand.close_speeds()
         self.pairs_of = {j: [(a if b == j else b) for a, b in hand.self_pairs if j in (a, b)] for j in range(16)}
 
