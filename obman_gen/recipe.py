@@ -135,11 +135,13 @@ class LightingConfig:
 @dataclass(frozen=True)
 class TexturesConfig:
     body: str = key("builtin", "Body and hand textures: built-in skin tones and clothing, or SURREAL-style "
-                               "texture folders.", choices=("builtin", "surreal"))
+                               "texture folders (surreal: not implemented yet, refused with an error).",
+                    choices=("builtin", "surreal"))
     body_dir: str = key("", "SURREAL-style body texture folder (body = surreal).", path=True)
     hand_dir: str = key("", "Hand texture folder matched to body textures (body = surreal).", path=True)
-    objects: str = key("model", "Object textures: the model's own UV textures, or the built-in pool.",
-                       choices=("model", "pool"))
+    objects: str = key("model", "Object textures: the model's own UV textures, or an image of the built-in "
+                                "pool (scikit-image photos split by name, procedural images) through the "
+                                "model's UVs.", choices=("model", "pool"))
 
 
 @dataclass(frozen=True)

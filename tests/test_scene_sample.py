@@ -132,3 +132,13 @@ def test_spec_is_plain_json(body_sampler):
     spec, _ = body_sampler.draw("val", 0)
     d = spec_to_dict(spec)
     assert json.loads(json.dumps(d)) == d
+
+
+def test_object_texture_pool_and_refused_surreal(products):
+    from obman_gen.errors import ObmanError
+
+    s = SceneSampler(load_recipe("smoke", {"textures.objects": "pool"}), products)
+    kinds = {s.draw("train", i)[0].object.texture["kind"] for i in range(20)}
+    assert kinds <= {"image", "procedural"} and len(kinds) == 2
+    with pytest.raises(ObmanError, match="not implemented yet"):
+        SceneSampler(load_recipe("smoke", {"textures.body": "surreal", "textures.body_dir": str(ROOT)}), products)

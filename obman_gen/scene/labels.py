@@ -80,7 +80,7 @@ def sample_meta(spec: SceneSpec, posed, hand: HandModel, K: np.ndarray) -> dict:
             "class_id": o.class_id,
             "sample_id": o.id,
             "obj_scale": float(o.scale),
-            "obj_texture": _object_texture(o.raw_path) if o.texture == "model" else o.texture,
+            "obj_texture": _object_texture(o.raw_path) if o.texture == "model" else _background_name(o.texture),
             "obj_watertight_path": o.watertight_path,
         })
     return meta

@@ -37,6 +37,7 @@ from obman_gen.scene.spec import (AppearanceSpec, BodySpec, CameraSpec, GraspSpe
                                   SceneSpec, spec_from_dict, spec_to_dict)
 from obman_gen.seeds import sample_rng, sample_seed
 
+POOL_TEXTURE_SIZE = (256, 256)  # object textures drawn from the built-in pool (textures.objects = "pool")
 CENTRE_KEYPOINT = {"middle_mcp": KEYPOINT_NAMES.index("middle_mcp"), "wrist": 0}
 
 
@@ -74,6 +75,9 @@ class SceneSampler:
 
     def __init__(self, recipe: Recipe, products):
         self.recipe = recipe
+        if recipe.textures.body == "surreal":
+            raise ObmanError(f"{recipe.source}: key 'textures.body' = \"surreal\" (SURREAL body textures with "
+                             "ObMan's HSV hand matching) is not implemented yet; use \"builtin\"")
         self.hand = load_hand(recipe.hand.source, recipe.hand.side, recipe.hand.mano_dir or None)
         self.body = None
         if recipe.body.source != "none":
@@ -131,9 +135,11 @@ class SceneSampler:
         tone = appearance.sample_skin_tone(rng)
         clothing = appearance.sample_clothing(rng)
         bg = appearance.sample_background(rng, split, r.background.source, r.background.folder, r.background.color)
+        obj_texture = ("model" if r.textures.objects == "model"
+                       else appearance.sample_background(rng, split, "builtin", "", (1.0, 1.0, 1.0)))
         obj = ObjectSpec(id=entry["id"], class_id=entry["class_id"], raw_path=entry["raw_path"],
                          watertight_path=entry["watertight_path"], scale=float(entry["scale"]),
-                         texture="model", object_to_camera=(obj_to_cam @ scale).tolist())
+                         texture=obj_texture, object_to_camera=(obj_to_cam @ scale).tolist())
         return SceneSpec(
             split=split, index=index, seed=self.seed(split, index), attempt=attempt,
             object=obj if r.objects.show else None,
@@ -198,10 +204,13 @@ class SceneSampler:
                                      uv=uv, texture=tex, face_labels=labels))
         if spec.object is not None:
             T = np.asarray(spec.object.object_to_camera)
+            pool = spec.object.texture
+            pool_image = None if pool == "model" else appearance.background_image(pool, *POOL_TEXTURE_SIZE)
             for k, part in enumerate(load_textured_parts(spec.object.raw_path)):
+                texture = part.texture if pool_image is None or part.uv is None else pool_image
                 meshes.append(RenderMesh(name=f"object-{spec.object.id}-{k}", role="object",
                                          verts=part.verts @ T[:3, :3].T + T[:3, 3], faces=part.faces, uv=part.uv,
-                                         texture=part.texture, face_labels=np.full(len(part.faces), 100, np.uint8)))
+                                         texture=texture, face_labels=np.full(len(part.faces), 100, np.uint8)))
         lit = spec.lighting
         if lit.mode == "sh":
             lighting = ShLighting(coeffs=np.asarray(lit.sh_coeffs))

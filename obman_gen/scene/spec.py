@@ -21,7 +21,7 @@ class ObjectSpec:
     raw_path: str
     watertight_path: str
     scale: float
-    texture: str  # "model" (the file's own UV textures) or a texture-pool key
+    texture: str | dict  # "model" (the file's own UV textures), or a built-in pool image description
     object_to_camera: list[list[float]]  # 4x4: raw file vertices -> camera frame (includes scale)
 
 
