@@ -26,16 +26,32 @@ def sample_surface(vertices: np.ndarray, faces: np.ndarray, count: int,
     return points, face_index
 
 
+def face_neighbours(faces: np.ndarray) -> np.ndarray:
+    """(F, 3) index of a face sharing each edge of each face (-1 on open edges)."""
+    a = faces.ravel()
+    b = np.roll(faces, -1, axis=1).ravel()                 # edge k of face f: (f[k], f[k+1])
+    key = np.minimum(a, b) * (int(faces.max()) + 1) + np.maximum(a, b)
+    order = np.argsort(key, kind="stable")
+    same = key[order][1:] == key[order][:-1]
+    face_of = order // 3
+    out = np.full(len(key), -1)
+    out[order[:-1][same]] = face_of[1:][same]
+    out[order[1:][same]] = face_of[:-1][same]
+    return out.reshape(-1, 3)
+
+
 class SurfaceDistance:
     """Unsigned distance from query points to a triangle mesh.
 
     Surface samples (plus every face centroid, so that small faces are represented) in a k-d tree
     give the distance to the nearest sample, an upper bound; `exact` refines it to the true
-    point-to-triangle distance over the faces of the k nearest samples, which is exact whenever
-    the nearest face holds one of them (the rule with dense sampling).
+    point-to-triangle distance over the faces of the K nearest samples and the faces sharing an
+    edge with the nearest one. That is exact whenever the nearest face is among them: the rule
+    with dense sampling, including where the nearest face happens to hold no sample nearby
+    (slivers, tiny faces at hole rims).
     """
 
-    K = 4
+    K = 3
 
     def __init__(self, vertices: np.ndarray, faces: np.ndarray, samples: np.ndarray,
                  sample_faces: np.ndarray):
@@ -43,6 +59,7 @@ class SurfaceDistance:
         self.samples = np.concatenate([samples, self.triangles.mean(axis=1)])
         self.sample_faces = np.concatenate([sample_faces, np.arange(len(faces))])
         self.tree = cKDTree(self.samples)
+        self.neighbours = face_neighbours(faces)
 
     def nearest(self, points: np.ndarray, upper: float = np.inf) -> tuple[np.ndarray, np.ndarray]:
         """Distance to the nearest sample (inf beyond `upper`) and the K nearest sample indices."""
@@ -59,13 +76,15 @@ class SurfaceDistance:
         """Exact distances and the closest surface points."""
         out = np.empty(len(points))
         nearest = np.empty((len(points), 3))
+        n_samples = len(self.samples)
         for start in range(0, len(points), chunk):
             p = points[start:start + chunk]
             idx = self.tree.query(p, k=self.K)[1] if neighbours is None else neighbours[start:start + chunk]
-            valid = idx < len(self.samples)                        # beyond the query's upper bound
-            faces = np.where(valid, self.sample_faces[np.minimum(idx, len(self.samples) - 1)], -1)
+            valid = idx < n_samples                                # beyond the query's upper bound
+            faces = np.where(valid, self.sample_faces[np.minimum(idx, n_samples - 1)], -1)
+            faces = np.concatenate([faces, self.neighbours[faces[:, 0]]], axis=1)
             faces.sort(axis=1)
-            keep = (faces >= 0)
+            keep = faces >= 0
             keep[:, 1:] &= faces[:, 1:] != faces[:, :-1]           # each candidate face once
             rows, cols = np.nonzero(keep)
             q = p[rows]

@@ -1,0 +1,85 @@
+"""Watertighting benchmark: seconds and Hausdorff error per object at ShapeNet-like face counts.
+
+    python bench/objects.py                          # 1 model per category at 10k, 50k, 200k faces
+    python bench/objects.py --per-class 2 --faces 20000 100000
+
+Objects are the built-in procedural models of the nine ObMan categories at the recipe's default
+scale (bounding-box diagonal 0.2 m), with their defects, midpoint-subdivided until they have at
+least the requested number of faces (same shape, ShapeNet-like face counts). The process is pinned
+to one core; "cpu" is this process's CPU time (meaningful on a busy machine), "wall" the elapsed
+time. The target is a median of at most 2 s per object at at most 1 mm Hausdorff error for a
+20 cm object. Prints figures, asserts nothing.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import time
+
+import numpy as np
+import trimesh
+
+from obman_gen.objects.procedural import build_model
+from obman_gen.objects.watertight import WatertightParams, make_watertight
+from obman_gen.recipe import CATEGORIES
+from obman_gen.seeds import stage_rng
+
+
+def raw_mesh(category: str, index: int, seed: int, scale: float, min_faces: int):
+    """A procedural model's soup of parts at the given scale, subdivided to >= min_faces faces."""
+    model = build_model(category, stage_rng(seed, "objects.procedural", category, index))
+    verts, faces, n = [], [], 0
+    for part in model.parts:
+        verts.append(part.vertices)
+        faces.append(part.faces + n)
+        n += len(part.vertices)
+    v, f = np.concatenate(verts) * scale, np.concatenate(faces)
+    while len(f) < min_faces:
+        v, f = trimesh.remesh.subdivide(v, f)
+    return v, f
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--faces", type=int, nargs="+", default=[10_000, 50_000, 200_000])
+    ap.add_argument("--per-class", type=int, default=1)
+    ap.add_argument("--categories", nargs="+", default=list(CATEGORIES))
+    ap.add_argument("--scale", type=float, default=0.2)
+    ap.add_argument("--offset-mm", type=float, default=WatertightParams().offset_m * 1e3)
+    ap.add_argument("--seed", type=int, default=0)
+    args = ap.parse_args()
+    if hasattr(os, "sched_setaffinity"):
+        os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})
+    params = WatertightParams(offset_m=args.offset_mm / 1e3)
+    print(f"offset {params.offset_m * 1e3:.2f} mm, grid {params.spacing_m * 1e3:.2f} mm, hole closing "
+          f"{params.hole_close_m * 1e3:.2f} mm, scale {args.scale} (diagonal {args.scale} m); one core")
+    print(f"{'category':10} {'faces':>7} {'nodes':>6} {'cpu s':>6} {'wall s':>6} {'H mm':>5} "
+          f"{'wt->raw':>7} {'raw->wt':>7} {'vol cm3':>8} {'wt faces':>8}")
+    rows = []
+    for target in args.faces:
+        for category in args.categories:
+            for k in range(args.per_class):
+                v, f = raw_mesh(category, k, args.seed, args.scale, target)
+                rng = np.random.default_rng(0)
+                c0, w0 = time.process_time(), time.perf_counter()
+                wt = make_watertight(v, f, rng, params)
+                cpu, wall = time.process_time() - c0, time.perf_counter() - w0
+                rows.append((target, cpu, wall, wt.hausdorff_m * 1e3))
+                print(f"{category:10} {len(f):7d} {wt.grid_nodes / 1e6:5.1f}M {cpu:6.2f} {wall:6.2f} "
+                      f"{wt.hausdorff_m * 1e3:5.2f} {wt.wt_to_raw_m * 1e3:7.2f} {wt.raw_to_wt_m * 1e3:7.2f} "
+                      f"{wt.volume_m3 * 1e6:8.1f} {len(wt.faces):8d}", flush=True)
+    print()
+    for target in args.faces:
+        sel = [r for r in rows if r[0] == target]
+        print(f">= {target:7d} faces: median cpu {statistics.median(r[1] for r in sel):.2f} s, wall "
+              f"{statistics.median(r[2] for r in sel):.2f} s, Hausdorff median "
+              f"{statistics.median(r[3] for r in sel):.2f} mm, max {max(r[3] for r in sel):.2f} mm")
+    print(f"all {len(rows)} objects: median cpu {statistics.median(r[1] for r in rows):.2f} s, Hausdorff "
+          f"median {statistics.median(r[3] for r in rows):.2f} mm, max {max(r[3] for r in rows):.2f} mm "
+          f"(target: median <= 2 s at <= 1 mm)")
+
+
+if __name__ == "__main__":
+    main()
