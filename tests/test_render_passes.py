@@ -4,12 +4,13 @@ import sys
 import numpy as np
 import pytest
 import trimesh
+from PIL import Image
 
 from obman_gen.render.colour import srgb_to_linear
 from obman_gen.render.demo import OBMAN_SH, demo_scene
 from obman_gen.render.keep import keep_reason
 from obman_gen.render.lighting import sh_irradiance
-from obman_gen.render.scene import Light, PhysicalLighting, RenderScene, RenderSettings
+from obman_gen.render.scene import Light, PhysicalLighting, RenderMesh, RenderScene, RenderSettings
 from obman_gen.render.worker import RenderProcess
 
 pytestmark = pytest.mark.slow
@@ -121,6 +122,45 @@ def test_sh_emission_matches_irradiance(result, scene):
     rendered = srgb_to_linear(result["hand"].rgb[inside] / 255.0)
     error = np.abs(rendered - expected)
     assert inside.sum() > 100 and error.mean() < 0.005 and error.max() < 0.03  # a few 8-bit steps
+
+
+@pytest.mark.parametrize("kind", ["array", "file"])
+def test_image_textures_are_srgb(renderer, tmp_path, kind):
+    """A uniform image texture renders as its colour (sRGB) times the irradiance, like a plain colour."""
+    colour = np.array([200, 120, 60], dtype=np.uint8)
+    texture = np.broadcast_to(colour, (8, 8, 3)).copy()
+    if kind == "file":
+        path = tmp_path / "skin.png"
+        Image.fromarray(texture).save(path)
+        texture = str(path)
+    base = demo_scene(48, 48, body_texture=texture)
+    result = renderer.render(base)
+    _, segm, normals, _, _ = ray_cast(base, PASS_ROLES["hand"])
+    inside = interior(segm == 1)
+    expected = srgb_to_linear(colour / 255.0) * sh_irradiance(OBMAN_SH, normals[inside])[:, None]
+    rendered = srgb_to_linear(result["hand"].rgb[inside] / 255.0)
+    assert inside.sum() > 50 and np.abs(rendered - expected).mean() < 0.005
+
+
+def test_meshes_of_earlier_samples_are_not_shown(renderer):
+    first = renderer.render(demo_scene(48, 48, object_name="mug", object_centre=(0.03, 0.0, -0.5)))
+    scene = demo_scene(48, 48, object_name="bottle", object_centre=(-0.03, 0.0, -0.5))
+    second = renderer.render(scene)
+    _, segm, _, _, _ = ray_cast(scene, PASS_ROLES["obj"])
+    assert (first["obj"].segm != second["obj"].segm).any()
+    np.testing.assert_array_equal(second["obj"].segm, segm)
+
+
+def test_hands_only_scene(renderer):
+    base = demo_scene(48, 48)
+    body = base.meshes[0]
+    hand = RenderMesh("hand", "hand", body.verts, body.faces, body.uv, body.texture, body.face_labels, smooth=False)
+    scene = RenderScene((hand, base.meshes[1]), 48, 48, base.focal_px, base.cx, base.cy, base.lighting,
+                        base.background, 0)
+    result = renderer.render(scene)
+    _, segm, _, _, _ = ray_cast(scene, PASS_ROLES["hand"])
+    np.testing.assert_array_equal(result["hand"].segm, segm)
+    assert (result["obj"].segm != 100).sum() == (result["obj"].segm == 0).sum()
 
 
 def test_deterministic_and_updated_in_place(renderer, scene, result):

@@ -102,11 +102,16 @@ def test_png_depth_decodes_to_exr_within_one_step(written):
 def test_failed_write_publishes_nothing(tmp_path, monkeypatch):
     result = synthetic_result(np.random.default_rng(1))
 
-    def broken_dump(*args, **kwargs):
-        raise OSError("disk full")
+    real_replace, calls = writer.os.replace, []
 
-    monkeypatch.setattr(writer.pickle, "dump", broken_dump)
-    with pytest.raises(OSError):
+    def replace_then_fail(src, dst):  # the disk fills up after three files were published
+        calls.append(dst)
+        if len(calls) > 3:
+            raise OSError("disk full")
+        real_replace(src, dst)
+
+    monkeypatch.setattr(writer.os, "replace", replace_then_fail)
+    with pytest.raises(OSError, match="disk full"):
         write_sample(tmp_path / "val", 3, result, {"side": "left"})
     split = tmp_path / "val"
     assert not list(split.glob(".tmp-*"))

@@ -6,9 +6,11 @@ and an interrupted write leaves at most a hidden `.tmp-*` directory and images w
 """
 from __future__ import annotations
 
+import io
 import os
 import pickle
 import shutil
+import tempfile
 import uuid
 from pathlib import Path
 
@@ -56,16 +58,27 @@ def _check_meta(value, key: str) -> None:
         raise TypeError(f"meta {key!r}: {type(value).__name__} is not a builtin or numpy value")
 
 
-def _bgr_png(path: Path, channels: list[np.ndarray]) -> None:
-    """Array channels (B, G, R), as OpenCV wrote the release, saved as an RGB PNG."""
-    Image.fromarray(np.stack(channels[::-1], axis=-1)).save(path, compress_level=1)
+def _encode(image: Image.Image, fmt: str, **options) -> bytes:
+    buffer = io.BytesIO()
+    image.save(buffer, fmt, **options)
+    return buffer.getvalue()
 
 
-def _write_exr(path: Path, depths: dict) -> None:
+def _bgr_png(channels: list[np.ndarray]) -> bytes:
+    """Array channels (B, G, R), as OpenCV wrote the release, as an RGB PNG."""
+    return _encode(Image.fromarray(np.stack(channels[::-1], axis=-1)), "PNG", compress_level=1)
+
+
+def _exr_bytes(depths: dict) -> bytes:
+    """float32 channels named after the passes, ZIP-compressed."""
     channels = {name: np.ascontiguousarray(d, dtype=np.float32) for name, d in depths.items()}
     header = {"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}
-    with OpenEXR.File(header, channels) as exr:
-        exr.write(str(path))
+    with tempfile.TemporaryDirectory() as tmp:
+        path = os.path.join(tmp, "depth.exr")
+        with OpenEXR.File(header, channels) as exr:
+            exr.write(path)
+        with open(path, "rb") as f:
+            return f.read()
 
 
 def sample_paths(split_dir: Path, sample_id: int) -> dict:
@@ -77,11 +90,9 @@ def sample_paths(split_dir: Path, sample_id: int) -> dict:
     return paths
 
 
-def write_sample(split_dir, sample_id: int, result: RenderResult, meta: dict, jpeg_quality: int = 95) -> Path:
-    """Write a sample's images and meta under `split_dir` (e.g. <out>/train). `meta` holds the label
-    keys computed elsewhere; the depth ranges and obj_visibility_ratio are added here. Returns the
-    meta path."""
-    split_dir = Path(split_dir)
+def encode_sample(result: RenderResult, meta: dict, jpeg_quality: int = 95) -> dict:
+    """The files of one sample as bytes by kind (keys of sample_paths). `meta` holds the label keys
+    computed elsewhere; the depth ranges and obj_visibility_ratio are added here."""
     clash = sorted(set(meta) & set(WRITER_KEYS))
     if clash:
         raise ValueError(f"meta keys {clash} are computed by the writer; leave them out")
@@ -94,26 +105,37 @@ def write_sample(split_dir, sample_id: int, result: RenderResult, meta: dict, jp
         meta[f"{DEPTH_KEY_PREFIX[name]}depth_min"] = far  # swapped as in the release
         meta[f"{DEPTH_KEY_PREFIX[name]}depth_max"] = near
     meta["obj_visibility_ratio"] = float(object_visibility_ratio(result))
+    files = {name: _encode(Image.fromarray(result[name].rgb), "JPEG", quality=jpeg_quality) for name in PASSES}
+    files["segm"] = _bgr_png([result[name].segm for name in PASSES])
+    files["depth"] = _bgr_png(depth_png)
+    files["depth_exr"] = _exr_bytes({name: result[name].depth for name in PASSES})
+    files["meta"] = pickle.dumps(meta, protocol=2)
+    return files
 
+
+def publish_sample(split_dir, sample_id: int, files: dict) -> Path:
+    """Write encoded files into a temporary directory of `split_dir`, then rename them into place,
+    the meta last. Returns the meta path."""
+    split_dir = Path(split_dir)
     final = sample_paths(split_dir, sample_id)
     split_dir.mkdir(parents=True, exist_ok=True)
     tmp = split_dir / f"{TMP_PREFIX}{sample_id:08d}-{uuid.uuid4().hex}"
     tmp.mkdir()
     try:
         staged = {kind: tmp / f"{kind}{path.suffix}" for kind, path in final.items()}
-        for name in PASSES:
-            Image.fromarray(result[name].rgb).save(staged[name], quality=jpeg_quality)
-        _bgr_png(staged["segm"], [result[name].segm for name in PASSES])
-        _bgr_png(staged["depth"], depth_png)
-        _write_exr(staged["depth_exr"], {name: result[name].depth for name in PASSES})
-        with open(staged["meta"], "wb") as f:
-            pickle.dump(meta, f, protocol=2)
+        for kind in final:
+            staged[kind].write_bytes(files[kind])
         for kind, path in final.items():  # dict order: meta last
             path.parent.mkdir(exist_ok=True)
             os.replace(staged[kind], path)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     return final["meta"]
+
+
+def write_sample(split_dir, sample_id: int, result: RenderResult, meta: dict, jpeg_quality: int = 95) -> Path:
+    """Encode and publish one sample under `split_dir` (e.g. <out>/train); returns the meta path."""
+    return publish_sample(split_dir, sample_id, encode_sample(result, meta, jpeg_quality))
 
 
 def remove_stale_tmp_dirs(split_dir) -> int:

@@ -5,10 +5,11 @@ Importing this module imports bpy: do it only in a worker process (see obman_gen
 Layout of the Blender file, built once:
 - scene "colour": the recipe's samples, adaptive sampling and OpenImageDenoise, transparent film;
   three view layers 'full', 'hand', 'obj' that exclude the collection "Object" or "Human".
-- scene "label": the same objects, camera and view layers, but 1 sample through a 0.01 px box
-  filter (the ray through the pixel centre), every material overridden by one that writes the face
-  attribute "label" into an AOV, and the Depth pass. Labels and depth are therefore exact, hard
-  values at the pixel centre.
+- scene "label": the same objects and camera, view layers 'hand' and 'obj' only, 1 sample through a
+  0.01 px box filter (the ray through the pixel centre), every material overridden by one that writes
+  the face attribute "label" into an AOV, and the Depth pass. Labels and depth are therefore exact,
+  hard values at the pixel centre. The full pass's labels are the nearer of the two (the first hit
+  of the full scene is the first hit of the human or of the object), which saves a third render.
 Both render into one multilayer EXR each (in a RAM-backed temp dir), read back with OpenEXR; the
 background is composited in numpy.
 """
@@ -35,6 +36,7 @@ SENSOR_WIDTH_MM = 32.0
 LABEL_ATTRIBUTE = "label"
 HUMAN, OBJECT = "Human", "Object"
 EXCLUDED = {"full": (), "hand": (OBJECT,), "obj": (HUMAN,)}
+LABEL_LAYERS = ("hand", "obj")
 MAX_CACHED_IMAGES = 16
 BACKGROUND_DEPTH = 1e9  # Cycles writes 1e10 where the camera ray escapes
 
@@ -62,8 +64,10 @@ class Renderer:
     def __init__(self, settings: RenderSettings):
         self.settings = settings
         self._tmp = _new_tmp_dir()
-        self._objects: dict[str, bpy.types.Object] = {}
-        self._faces: dict[str, np.ndarray] = {}
+        # Blender objects by (role, index among the scene's meshes of that role), reused by every
+        # sample: the mesh is updated in place, and rebuilt only when its topology changes.
+        self._slots: dict[tuple[str, int], bpy.types.Object] = {}
+        self._faces: dict[tuple[str, int], np.ndarray] = {}
         self._images: OrderedDict[str, bpy.types.Image] = OrderedDict()
         self._lights: list[bpy.types.Object] = []
         bpy.ops.wm.read_factory_settings(use_empty=True)
@@ -85,12 +89,13 @@ class Renderer:
         self._setup_label_scene()
 
     # ----------------------------------------------------------------- setup
-    def _common_scene_settings(self, scene, samples: int):
+    def _common_scene_settings(self, scene, samples: int, layer_names):
         s = self.settings
         scene.render.engine = "CYCLES"
         scene.cycles.device = "CPU"
-        scene.render.threads_mode = "FIXED"
-        scene.render.threads = s.threads
+        scene.render.threads_mode = "FIXED" if s.threads > 0 else "AUTO"
+        if s.threads > 0:
+            scene.render.threads = s.threads
         scene.render.use_persistent_data = True
         scene.render.film_transparent = True
         scene.render.resolution_percentage = 100
@@ -107,17 +112,17 @@ class Renderer:
         img.exr_codec = "NONE"
         scene.render.filepath = os.path.join(self._tmp, scene.name + ".exr")
         view_layers = scene.view_layers
-        view_layers[0].name = PASSES[0]
-        for name in PASSES[1:]:
+        view_layers[0].name = layer_names[0]
+        for name in layer_names[1:]:
             view_layers.new(name)
-        for name in PASSES:
+        for name in layer_names:
             layer = view_layers[name]
             for child in layer.layer_collection.children:
                 child.exclude = child.name in EXCLUDED[name]
 
     def _setup_colour_scene(self):
         s, scene = self.settings, self._colour
-        self._common_scene_settings(scene, s.samples)
+        self._common_scene_settings(scene, s.samples, PASSES)
         scene.cycles.use_adaptive_sampling = s.adaptive_threshold > 0
         if s.adaptive_threshold > 0:
             scene.cycles.adaptive_threshold = s.adaptive_threshold
@@ -138,7 +143,7 @@ class Renderer:
 
     def _setup_label_scene(self):
         scene = self._label
-        self._common_scene_settings(scene, 1)
+        self._common_scene_settings(scene, 1, LABEL_LAYERS)
         scene.cycles.use_adaptive_sampling = False
         scene.cycles.use_denoising = False
         scene.cycles.pixel_filter_type = "BOX"
@@ -291,19 +296,21 @@ class Renderer:
             if not (to_socket.is_linked and to_socket.links[0].from_socket == from_socket):
                 links.new(from_socket, to_socket)
 
-    def _update_mesh(self, mesh_spec) -> bpy.types.Object:
-        name = mesh_spec.name
-        faces = np.asarray(mesh_spec.faces, dtype=np.int32)
-        obj = self._objects.get(name)
-        same_topology = (obj is not None and len(obj.data.vertices) == len(mesh_spec.verts)
-                         and np.array_equal(self._faces[name], faces))
-        if obj is None:
+    def _slot(self, key: tuple[str, int]) -> bpy.types.Object:
+        if key not in self._slots:
+            name = f"{key[0]}{key[1]}"
             obj = bpy.data.objects.new(name, bpy.data.meshes.new(name))
             obj.data.materials.append(self._new_material(name))
-            self._objects[name] = obj
+            self._collections[OBJECT if key[0] == "object" else HUMAN].objects.link(obj)
+            self._slots[key] = obj
+        return self._slots[key]
+
+    def _update_mesh(self, key: tuple[str, int], mesh_spec) -> bpy.types.Object:
+        obj = self._slot(key)
         mesh = obj.data
+        faces = np.asarray(mesh_spec.faces, dtype=np.int32)
         verts = np.ascontiguousarray(mesh_spec.verts, dtype=np.float32).ravel()
-        if same_topology:
+        if len(mesh.vertices) == len(mesh_spec.verts) and np.array_equal(self._faces.get(key), faces):
             mesh.vertices.foreach_set("co", verts)
         else:
             mesh.clear_geometry()
@@ -315,18 +322,13 @@ class Renderer:
             mesh.polygons.foreach_set("loop_start", np.arange(0, faces.size, 3, dtype=np.int32))
             mesh.uv_layers.new(name="UV")
             mesh.attributes.new(LABEL_ATTRIBUTE, "FLOAT", "FACE")
-            self._faces[name] = faces.copy()
+            self._faces[key] = faces.copy()
         uv = mesh_spec.uv if mesh_spec.uv is not None else np.zeros((len(faces), 3, 2))
         mesh.uv_layers["UV"].data.foreach_set("uv", np.ascontiguousarray(uv, dtype=np.float32).ravel())
         mesh.attributes[LABEL_ATTRIBUTE].data.foreach_set(
             "value", np.asarray(mesh_spec.face_labels, dtype=np.float32))
         mesh.polygons.foreach_set("use_smooth", np.full(len(faces), mesh_spec.smooth))
         mesh.update()
-        collection = self._collections[OBJECT if mesh_spec.role == "object" else HUMAN]
-        if list(obj.users_collection) != [collection]:
-            for coll in list(obj.users_collection):
-                coll.objects.unlink(obj)
-            collection.objects.link(obj)
         obj.hide_render = False
         return obj
 
@@ -379,13 +381,14 @@ class Renderer:
     def _update(self, scene: RenderScene):
         self._update_camera(scene)
         physical = self._update_lighting(scene.lighting)
-        names = set()
+        used = set()
         for mesh_spec in scene.meshes:
-            obj = self._update_mesh(mesh_spec)
+            key = (mesh_spec.role, sum(k[0] == mesh_spec.role for k in used))
+            obj = self._update_mesh(key, mesh_spec)
             self._set_material_inputs(obj.data.materials[0], mesh_spec.texture, physical)
-            names.add(mesh_spec.name)
-        for name, obj in self._objects.items():
-            if name not in names:
+            used.add(key)
+        for key, obj in self._slots.items():
+            if key not in used:
                 obj.hide_render = True
         seed = (self.settings.seed * 1_000_003 + scene.seed) % 2**31
         self._colour.cycles.seed = seed
@@ -407,13 +410,18 @@ class Renderer:
         colour = _read_exr(self._colour.render.filepath)
         label = _read_exr(self._label.render.filepath)
         background = background_pixels(scene.background, scene.width, scene.height)
+        labels = {}
+        for name in LABEL_LAYERS:
+            depth = label[f"{name}.Depth.Z"]
+            depth = np.where(depth < BACKGROUND_DEPTH, depth, 0.0).astype(np.float32)
+            labels[name] = depth, np.round(label[f"{name}.{LABEL_ATTRIBUTE}.X"]).astype(np.uint8)
+        (hand_depth, hand_segm), (obj_depth, obj_segm) = labels["hand"], labels["obj"]
+        obj_first = (obj_depth > 0) & ((hand_depth == 0) | (obj_depth < hand_depth))
+        labels["full"] = np.where(obj_first, obj_depth, hand_depth), np.where(obj_first, obj_segm, hand_segm)
         passes = {}
         for name in PASSES:
             rgba = np.stack([colour[f"{name}.Combined.{c}"] for c in "RGBA"], axis=-1)
-            depth = label[f"{name}.Depth.Z"]
-            depth = np.where(depth < BACKGROUND_DEPTH, depth, 0.0).astype(np.float32)
-            segm = np.round(label[f"{name}.{LABEL_ATTRIBUTE}.X"]).astype(np.uint8)
-            passes[name] = PassImages(rgb=composite(rgba, background), depth=depth, segm=segm)
+            passes[name] = PassImages(rgb=composite(rgba, background), depth=labels[name][0], segm=labels[name][1])
         timings["read_back"] = time.perf_counter() - t
         timings["total"] = time.perf_counter() - t0
         return RenderResult(passes=passes, timings=timings)

@@ -39,20 +39,22 @@ def body_mesh(texture, subdivisions: int = 0) -> RenderMesh:
                       np.concatenate(labels), smooth=False)
 
 
-def object_mesh(texture, centre=(0.0, 0.0, -0.5), radius: float = 0.035, subdivisions: int = 3) -> RenderMesh:
+def object_mesh(texture, centre=(0.0, 0.0, -0.5), radius: float = 0.035, subdivisions: int = 3,
+                name: str = "object") -> RenderMesh:
     """An icosphere 'object' (label 100), in front of the palm by default."""
     sphere = trimesh.creation.icosphere(subdivisions, radius)
     sphere.apply_translation(centre)
-    return RenderMesh("object", "object", sphere.vertices, sphere.faces, _uv_grid(sphere), texture,
+    return RenderMesh(name, "object", sphere.vertices, sphere.faces, _uv_grid(sphere), texture,
                       np.full(len(sphere.faces), 100, dtype=np.uint8))
 
 
 def demo_scene(width: int = 64, height: int = 64, lighting=None, background=(0.2, 0.3, 0.4), seed: int = 0,
                body_texture=(0.8, 0.6, 0.5), object_texture=(0.3, 0.5, 0.9), body_subdivisions: int = 0,
-               object_subdivisions: int = 3, object_centre=(0.0, 0.0, -0.5)) -> RenderScene:
+               object_subdivisions: int = 3, object_centre=(0.0, 0.0, -0.5), object_name: str = "object"
+               ) -> RenderScene:
     """FORMAT.md's camera (focal 480 px at 256 px wide, scaled with the width)."""
     focal = 480.0 * width / 256.0
     meshes = (body_mesh(body_texture, body_subdivisions),
-              object_mesh(object_texture, object_centre, subdivisions=object_subdivisions))
+              object_mesh(object_texture, object_centre, subdivisions=object_subdivisions, name=object_name))
     return RenderScene(meshes, width, height, focal, width / 2, height / 2,
                        lighting if lighting is not None else ShLighting(OBMAN_SH), background, seed)

@@ -137,7 +137,8 @@ class RenderScene:
 
 @dataclass(frozen=True)
 class RenderSettings:
-    """Cycles settings shared by all samples of a worker (from the recipe)."""
+    """Cycles settings shared by all samples of a worker (the recipe's [render]); threads 0 = all cores.
+    The cycles seed of a sample combines `seed` with RenderScene.seed."""
     samples: int = 64
     adaptive_threshold: float = 0.01
     denoise: bool = True

@@ -1,0 +1,136 @@
+"""Renderer benchmark: seconds per sample by stage, ratio to three bare Cycles renders, memory, noise.
+
+    PYTHONPATH=. python bench/render.py [--width 256] [--samples 64] [--threads 2] [--n 8]
+        [--rss-samples 200] [--reference-samples 1024]
+
+The scene stands in for a real sample: a ~12k-triangle box body plus a ~20k-triangle textured sphere
+(about Anny's 27k-triangle body plus an object), ObMan's SH lighting, a photo background. Every sample
+moves the object and changes the lighting, so the in-place update path is exercised. This process
+imports bpy: it is a render worker.
+"""
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import os
+import sys
+import tempfile
+import time
+
+import numpy as np
+from skimage import data
+
+from obman_gen.dataset.writer import encode_sample, publish_sample
+from obman_gen.render.cycles import Renderer
+from obman_gen.render.demo import OBMAN_SH, demo_scene
+from obman_gen.render.scene import RenderSettings, ShLighting
+
+STAGES = ("update", "render_colour", "render_label", "read_back", "encode", "write")
+
+
+def bench_scene(width: int, index: int, churn: bool = False):
+    """Sample `index`; with `churn`, a new object (one of 12 names, more than the renderer keeps) and
+    a new object texture every sample, as when every sample draws its object and texture."""
+    rng = np.random.default_rng(index)
+    coeffs = OBMAN_SH + 0.1 * rng.uniform(-1, 1, 9)
+    centre = (0.01 * rng.uniform(-1, 1), 0.01 * rng.uniform(-1, 1), -0.5)
+    texture = data.chelsea()
+    if churn:
+        texture = (texture * rng.uniform(0.5, 1.0, 3)).astype(np.uint8)
+    return demo_scene(width, width, lighting=ShLighting(coeffs), background=data.astronaut(), seed=index,
+                      body_texture=data.coffee(), object_texture=texture, body_subdivisions=4,
+                      object_subdivisions=5, object_centre=centre,
+                      object_name=f"object{index % 12}" if churn else "object")
+
+
+def rss_mb() -> float:
+    with open("/proc/self/status") as f:
+        for line in f:
+            if line.startswith("VmRSS:"):
+                return int(line.split()[1]) / 1024
+    return float("nan")
+
+
+def render_and_write(renderer, scene, out: str, index: int) -> tuple[dict, object]:
+    result = renderer.render(scene)
+    timings = {k: result.timings[k] for k in STAGES[:4]}
+    t = time.perf_counter()
+    files = encode_sample(result, {"seed": index}, 95)
+    timings["encode"] = time.perf_counter() - t
+    t = time.perf_counter()
+    publish_sample(out, index, files)
+    timings["write"] = time.perf_counter() - t
+    return timings, result
+
+
+def psnr(a: np.ndarray, b: np.ndarray) -> float:
+    mse = np.mean((a.astype(np.float64) - b.astype(np.float64)) ** 2)
+    return float("inf") if mse == 0 else 10 * np.log10(255.0 ** 2 / mse)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--width", type=int, default=256)
+    parser.add_argument("--samples", type=int, default=64)
+    parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument("--n", type=int, default=8, help="timed samples")
+    parser.add_argument("--rss-samples", type=int, default=0, help="extra samples to watch memory over")
+    parser.add_argument("--reference-samples", type=int, default=0, help="PSNR against this many samples")
+    args = parser.parse_args()
+    sys.stdout.reconfigure(line_buffering=True)  # progress lines appear while Blender logs
+    settings = RenderSettings(samples=args.samples, threads=args.threads)
+    renderer = Renderer(settings)
+    out = tempfile.mkdtemp(prefix="obman_bench_")
+    triangles = sum(len(m.faces) for m in bench_scene(args.width, 0).meshes)
+    print(f"# {args.width}x{args.width}, {triangles} triangles, {settings}")
+    render_and_write(renderer, bench_scene(args.width, 0), out, 0)  # warm-up: kernels, BVH, images
+
+    # Wall seconds by stage; the totals also in CPU seconds of this process (all render threads),
+    # which other processes on a shared machine disturb much less than wall time.
+    rows = []
+    print("sample " + " ".join(f"{s:>13}" for s in STAGES)
+          + "   total  3 bare   ratio | cpu total  cpu 3 bare  cpu ratio")
+    for i in range(1, args.n + 1):
+        scene = bench_scene(args.width, i)
+        cpu = time.process_time()
+        timings, _ = render_and_write(renderer, scene, out, i)
+        cpu = time.process_time() - cpu
+        total = sum(timings.values())
+        bare_cpu = time.process_time()
+        bare = renderer.bare_render_seconds(scene, repeats=3)
+        bare_cpu = time.process_time() - bare_cpu
+        rows.append([timings[s] for s in STAGES] + [total, bare, cpu, bare_cpu])
+        print(f"{i:6d} " + " ".join(f"{timings[s]:13.4f}" for s in STAGES)
+              + f" {total:7.3f} {bare:7.3f} {total / bare:7.3f} | {cpu:9.3f} {bare_cpu:11.3f} {cpu / bare_cpu:10.3f}")
+    mean = np.mean(rows, axis=0)
+    total, bare, cpu, bare_cpu = mean[-4:]
+    print("  mean " + " ".join(f"{v:13.4f}" for v in mean[:len(STAGES)])
+          + f" {total:7.3f} {bare:7.3f} {total / bare:7.3f} | {cpu:9.3f} {bare_cpu:11.3f} {cpu / bare_cpu:10.3f}")
+    print(f"seconds per sample: {total:.3f} wall, {cpu:.3f} cpu; ratio to three bare renders "
+          f"{total / bare:.3f} wall, {cpu / bare_cpu:.3f} cpu")
+
+    if args.rss_samples:
+        start = rss_mb()
+        print(f"RSS after {args.n + 1} samples: {start:.0f} MB; now a new object and texture per sample")
+        wall, cpu = time.perf_counter(), time.process_time()
+        for i in range(args.n + 1, args.n + 1 + args.rss_samples):
+            render_and_write(renderer, bench_scene(args.width, i, churn=True), out, i)
+            if (i - args.n) % 25 == 0:
+                print(f"RSS after {i} samples: {rss_mb():.0f} MB; last 25 samples "
+                      f"{(time.perf_counter() - wall) / 25:.3f} s wall, {(time.process_time() - cpu) / 25:.3f} s cpu each")
+                wall, cpu = time.perf_counter(), time.process_time()
+
+    if args.reference_samples:
+        scene = bench_scene(args.width, 1)
+        default = renderer.render(scene)
+        renderer.close()
+        reference = Renderer(dataclasses.replace(settings, samples=args.reference_samples)).render(scene)
+        for name in ("full", "hand", "obj"):
+            print(f"PSNR {name} at {args.samples} spp vs {args.reference_samples} spp: "
+                  f"{psnr(default[name].rgb, reference[name].rgb):.2f} dB")
+    renderer.close()
+    print(f"# written to {out} ({len(os.listdir(os.path.join(out, 'meta')))} samples)")
+
+
+if __name__ == "__main__":
+    main()
