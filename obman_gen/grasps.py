@@ -78,7 +78,8 @@ def grasp_one(entry: dict, hand: RigidHand, pca, params: SearchParams, seed: int
     mesh_path = _mesh_path(entry, catalog_dir)
     if not mesh_path.is_file():
         raise ObmanError(f"object {entry['id']}: watertight mesh {mesh_path} not found; rebuild the objects catalog")
-    key = _digest(STAGE_VERSION, entry, object_scale, hashlib.sha256(mesh_path.read_bytes()).hexdigest(), _hand_digest(hand, pca),
+    inputs = {k: entry.get(k) for k in ("id", "class_id", "com", "max_radius_m", "scale")}
+    key = _digest(STAGE_VERSION, inputs, object_scale, hashlib.sha256(mesh_path.read_bytes()).hexdigest(), _hand_digest(hand, pca),
                   asdict(params), int(seed))
     if out_path.is_file() and stats_path.is_file():
         stats = json.loads(stats_path.read_text())
