@@ -35,7 +35,12 @@ def test_export_runs_in_a_subprocess_and_the_cache_is_reused(tmp_path, monkeypat
     assert rig_cache.ensure_rigs("hand_right")["hand_right"] == path
     assert load_hand("anny", "right").num_verts == 1609
     assert path.stat().st_mtime_ns == stamp
-    assert "torch" not in sys.modules
+    # Loading a cached rig never imports torch (checked in a fresh process: other tests may import it here).
+    code = ("import sys; from obman_gen.models.hand import load_hand; load_hand('anny', 'right'); "
+            "assert 'torch' not in sys.modules; print('ok')")
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT,
+                         env={**os.environ, "OBMAN_GEN_CACHE": str(tmp_path)})
+    assert res.stdout.strip() == "ok", res.stderr[-1000:]
 
 
 # Runs in a subprocess (imports torch): Anny's forward pass for the poses in "poses.npz", with each
