@@ -97,7 +97,7 @@ def test_hand_written_layout_is_read_and_watertighted(hand_catalog):
         assert e.volume_cm3 == pytest.approx(offset_cube_volume(side, OFFSET_M) * 1e6, rel=0.01)
         assert np.allclose(e.com, 0.0, atol=2e-4)
         assert e.max_radius_m == pytest.approx(side * math.sqrt(3) / 2 + OFFSET_M, abs=5e-4)
-        assert OFFSET_M * 1e3 <= e.hausdorff_mm <= 1.0
+        assert OFFSET_M * 1e3 - 1e-6 <= e.hausdorff_mm <= 1.0
         assert e.raw_parts == 1 and e.has_uv and len(e.textures) == 1
 
 
@@ -135,3 +135,10 @@ def test_default_splits_are_deterministic_and_balanced(tmp_path):
     assert splits == default_splits(list(reversed(refs)))
     counts = {s: list(splits.values()).count(s) for s in ("train", "val", "test")}
     assert counts == {"train": 28, "val": 6, "test": 6}
+
+
+def test_workers_give_the_same_catalog(hand_catalog, tmp_path):
+    root, _, entries, _ = hand_catalog
+    parallel = build_catalog(Cfg(shapenet_root=str(root)), 0, tmp_path / "par", progress=False, workers=2)
+    strip = [(e.id, e.status, e.volume_cm3, e.hausdorff_mm, e.com) for e in entries]
+    assert [(e.id, e.status, e.volume_cm3, e.hausdorff_mm, e.com) for e in parallel] == strip

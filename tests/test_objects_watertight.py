@@ -49,7 +49,7 @@ def test_clean_box_matches_the_offset_solid():
     assert wt.volume_m3 == pytest.approx(offset_box_volume(0.04, 0.03, 0.02), rel=0.01)
     assert np.allclose(wt.com, 0, atol=1e-4)
     assert np.allclose(mesh.bounds, [[-0.02 - R, -0.015 - R, -0.01 - R], [0.02 + R, 0.015 + R, 0.01 + R]], atol=1.5e-4)
-    assert R <= wt.hausdorff_m <= 0.001
+    assert R - 1e-9 <= wt.hausdorff_m <= 0.001
     corner = math.sqrt(0.02 ** 2 + 0.015 ** 2 + 0.01 ** 2) + R
     assert wt.max_radius_m == pytest.approx(corner, abs=3e-4)
 

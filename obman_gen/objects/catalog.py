@@ -26,6 +26,7 @@ import json
 import os
 import time
 from collections import Counter
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -308,8 +309,10 @@ def model_refs(cfg, seed: int, out_dir: Path) -> list[ModelRef]:
 
 
 def build_catalog(cfg, seed: int, out_dir: Path, progress: bool = True,
-                  params: WatertightParams = WatertightParams()) -> list[CatalogEntry]:
-    """Build (or reuse) the processed catalog of an ObjectsConfig-like `cfg`; writes catalog.jsonl."""
+                  params: WatertightParams = WatertightParams(), workers: int = 1) -> list[CatalogEntry]:
+    """Build (or reuse) the processed catalog of an ObjectsConfig-like `cfg`; writes catalog.jsonl.
+
+    `workers` > 1 watertights that many objects at once in worker processes (one core each)."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
@@ -317,9 +320,21 @@ def build_catalog(cfg, seed: int, out_dir: Path, progress: bool = True,
     splits = read_split_csv(Path(cfg.split_csv)) if cfg.split_csv else default_splits(refs)
     unlisted = [r for r in refs if (r.class_id, r.model_id) not in splits]
     refs = [r for r in refs if (r.class_id, r.model_id) in splits]
+    bar = tqdm(total=len(refs), desc="objects", unit="obj", disable=not progress)
+    if workers > 1:
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            futures = [pool.submit(_cached_entry, ref, cfg, out_dir, params) for ref in refs]
+            for future in as_completed(futures):
+                bar.update()
+            results = [f.result() for f in futures]
+    else:
+        results = []
+        for ref in refs:
+            results.append(_cached_entry(ref, cfg, out_dir, params))
+            bar.update()
+    bar.close()
     entries, cached = [], 0
-    for ref in tqdm(refs, desc="objects", unit="obj", disable=not progress):
-        entry, hit = _cached_entry(ref, cfg, out_dir, params)
+    for ref, (entry, hit) in zip(refs, results):
         entry.split = splits[(ref.class_id, ref.model_id)]
         entries.append(entry)
         cached += hit

@@ -9,7 +9,8 @@ The rule (documented for users of the catalog): the watertight solid is the unio
 So the watertight surface lies `offset` outside the raw surface, in the same frame and units
 as the vertices passed in. It is computed on a regular grid of spacing h = 1.67 offset, as the
 zero level set of (exact distance - offset) near the surface and +-h elsewhere, extracted by
-marching cubes, checked and simplified by manifold3d. The inside/outside split is a 6-connected
+marching cubes, checked and simplified by manifold3d, and its vertices finally moved onto the
+exact offset surface along the distance gradient. The inside/outside split is a 6-connected
 flood fill from the grid border, which the band within `offset` of the surface (thicker than h,
 so without 6-tunnels) cannot cross: closed thin walls keep their inside.
 
@@ -117,7 +118,7 @@ def _grid_field(vertices, faces, rng, p: WatertightParams):
     cells = np.rint((dist.samples - lo) / h).astype(np.int64)
     surface = np.zeros(shape, dtype=bool)
     surface[cells[:, 0], cells[:, 1], cells[:, 2]] = True
-    band = ndimage.binary_dilation(surface, structure=np.ones((3, 3, 3), bool), iterations=2)
+    band = ndimage.binary_dilation(surface, structure=ndimage.generate_binary_structure(3, 2), iterations=2)
     idx = np.nonzero(band)
     nodes = lo + np.stack(idx, axis=1) * h
     ud, neighbours = dist.nearest(nodes, upper=max(r + 2 * h, p.hole_close_m + h))
@@ -166,12 +167,13 @@ def _grid_field(vertices, faces, rng, p: WatertightParams):
 
 
 def _project_to_offset(verts: np.ndarray, dist: SurfaceDistance, r: float, h: float) -> np.ndarray:
-    """Move marching-cubes vertices onto the offset surface along the distance gradient.
+    """Move vertices onto the offset surface along the distance gradient.
 
     Marching cubes interpolates linearly along grid edges, but the unsigned distance is V-shaped
-    across the raw surface, so vertices land up to ~h/3 inside; one gradient step makes them exact
-    for locally flat surfaces. Vertices far from the offset surface (caps over holes and crevices)
-    are left where they are.
+    across the raw surface, so vertices land up to ~h/3 inside (and simplification moves them a
+    little more); one gradient step makes them exact for locally flat surfaces. Vertices far from
+    the offset surface (caps over holes and crevices) are left where they are. The connectivity is
+    unchanged, so the mesh stays a closed 2-manifold.
     """
     d, cp = dist.closest(verts)
     move = (np.abs(d - r) < 0.5 * h) & (d > 1e-9)
@@ -181,12 +183,10 @@ def _project_to_offset(verts: np.ndarray, dist: SurfaceDistance, r: float, h: fl
     return out
 
 
-def _manifold_from_field(field: np.ndarray, lo: np.ndarray, h: float, dist: SurfaceDistance,
-                         p: WatertightParams):
+def _manifold_from_field(field: np.ndarray, lo: np.ndarray, h: float, p: WatertightParams):
     verts, faces, _, _ = measure.marching_cubes(field, level=0.0, spacing=(h, h, h),
                                                 allow_degenerate=False)
-    verts = _project_to_offset(verts + lo, dist, p.offset_m, h)
-    mesh = manifold3d.Mesh(vert_properties=np.ascontiguousarray(verts, dtype=np.float32),
+    mesh = manifold3d.Mesh(vert_properties=np.ascontiguousarray(verts + lo, dtype=np.float32),
                            tri_verts=np.ascontiguousarray(faces, dtype=np.uint32))
     solid = manifold3d.Manifold(mesh)
     if solid.status() != manifold3d.Error.NoError:
@@ -213,9 +213,10 @@ def make_watertight(vertices: np.ndarray, faces: np.ndarray, rng: np.random.Gene
     vertices = np.asarray(vertices, dtype=np.float64)
     faces = _check_solid_input(vertices, np.asarray(faces, dtype=np.int64), params)
     field, lo, h, raw_dist = _grid_field(vertices, faces, rng, params)
-    solid = _manifold_from_field(field, lo, h, raw_dist, params)
+    solid = _manifold_from_field(field, lo, h, params)
     out = solid.to_mesh64()
-    wv = np.asarray(out.vert_properties, dtype=np.float64)[:, :3]
+    wv = _project_to_offset(np.asarray(out.vert_properties, dtype=np.float64)[:, :3], raw_dist,
+                            params.offset_m, h)
     wf = np.asarray(out.tri_verts, dtype=np.int64)
     volume, com = mass_properties(wv, wf)
     if not volume > 0:
@@ -226,7 +227,7 @@ def make_watertight(vertices: np.ndarray, faces: np.ndarray, rng: np.random.Gene
     n = params.hausdorff_samples
     wt_pts, _ = sample_surface(wv, wf, n, rng)
     wt_to_raw = float(raw_dist.exact(wt_pts).max())
-    n_wt = int(min(max(face_areas(wv, wf).sum() * params.samples_per_cell / h ** 2, 1000), 4_000_000))
+    n_wt = int(min(max(face_areas(wv, wf).sum() / h ** 2, 1000), 4_000_000))
     wt_dist = SurfaceDistance(wv, wf, *sample_surface(wv, wf, n_wt, rng))
     raw_pts, _ = sample_surface(vertices, faces, n, rng)
     outside = ndimage.map_coordinates(field, ((raw_pts - lo) / h).T, order=1, mode="nearest") > 0
