@@ -54,3 +54,32 @@ def test_atomic_json_replaces_whole(tmp_path):
     atomic_write_json(p, {"a": 1})
     atomic_write_json(p, {"a": 2})
     assert json.loads(p.read_text()) == {"a": 2}
+
+
+def test_disk_full_is_a_clear_error_and_stops(monkeypatch, tmp_path):
+    import errno
+
+    from obman_gen.run import worker
+
+    class Ctx:
+        def run(self, out, split, index):
+            raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(worker, "context", lambda recipe, products: Ctx())
+    with pytest.raises(ObmanError, match="No space left on device while writing sample train/3; free space"):
+        worker.run_chunk(None, None, str(tmp_path), [("train", 3)])
+
+
+def test_one_failing_sample_does_not_stop_the_chunk(monkeypatch, tmp_path):
+    from obman_gen.run import worker
+
+    class Ctx:
+        def run(self, out, split, index):
+            if index == 1:
+                raise ValueError("broken mesh")
+            return {"status": "written", "reason": "", "seconds": 0.0}
+
+    monkeypatch.setattr(worker, "context", lambda recipe, products: Ctx())
+    out = worker.run_chunk(None, None, str(tmp_path), [("train", 0), ("train", 1), ("train", 2)])
+    assert [o["status"] for o in out] == ["written", "failed", "written"]
+    assert out[1]["reason"] == "ValueError: broken mesh"

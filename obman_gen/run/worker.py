@@ -7,6 +7,7 @@ cached per process, keyed by the recipe fingerprint). The Blender process is res
 
 from __future__ import annotations
 
+import errno
 import time
 import traceback
 from pathlib import Path
@@ -93,9 +94,19 @@ def run_chunk(recipe: Recipe, products: Products, out: str, chunk: list[tuple[st
             outcomes.append(ctx.run(Path(out), split, index))
         except ObmanError:
             raise  # a user-fixable problem (missing asset, disk full): stop and say so
+        except OSError as e:
+            if e.errno in (errno.ENOSPC, errno.EDQUOT, errno.EROFS, errno.EACCES):
+                raise ObmanError(f"{out}: {e.strerror} while writing sample {split}/{index}; free space or fix "
+                                 "permissions and rerun (nothing half-written was published)") from None
+            outcomes.append(_failure(e))
         except Exception as e:
             if "render process" in str(e):
                 ctx.close_renderer()
-            outcomes.append({"status": "failed", "reason": f"{type(e).__name__}: {str(e).splitlines()[0][:200]}",
-                             "seconds": 0.0, "traceback": traceback.format_exc()})
+            outcomes.append(_failure(e))
     return outcomes
+
+
+def _failure(e: Exception) -> dict:
+    first = (str(e).splitlines() or [""])[0][:200]
+    return {"status": "failed", "reason": f"{type(e).__name__}: {first}", "seconds": 0.0,
+            "traceback": traceback.format_exc()}
