@@ -53,36 +53,40 @@ def project_cv(K: np.ndarray, points_blender: np.ndarray, cam_extr: np.ndarray =
     return uv[:, :2] / uv[:, 2:3]
 
 
-def rasterize_silhouette(uv: np.ndarray, faces: np.ndarray, height: int, width: int) -> np.ndarray:
+def rasterize_silhouette(uv: np.ndarray, faces: np.ndarray, height: int, width: int, closed: bool = False) -> np.ndarray:
     """Boolean mask of the pixels whose centre (x + 0.5, y + 0.5) lies in a projected triangle.
-    Triangles are grouped by bounding-box size and tested against their box's pixel grid at once."""
+    Triangles are grouped by bounding-box size and tested against their box's pixel grid at once.
+    For a `closed` mesh only the triangles of one winding are drawn: every ray through the
+    silhouette crosses the surface both ways, so either half covers it."""
     mask = np.zeros((height, width), bool)
     tri = uv[faces]  # (T, 3, 2)
-    lo = np.maximum(np.floor(tri.min(1) - 0.5).astype(int) + 1, 0)  # first pixel whose centre can be inside
-    hi = np.minimum(np.floor(tri.max(1) - 0.5).astype(int), [width - 1, height - 1])
-    keep = (hi >= lo).all(1)
-    tri, lo, hi = tri[keep], lo[keep], hi[keep]
-    size = (hi - lo).max(1) + 1
     a, b, c = tri[:, 0], tri[:, 1], tri[:, 2]
     area = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
+    keep = area > 0 if closed else area != 0
+    lo = np.maximum(np.floor(tri.min(1) - 0.5).astype(int) + 1, 0)  # first pixel whose centre can be inside
+    hi = np.minimum(np.floor(tri.max(1) - 0.5).astype(int), [width - 1, height - 1])
+    keep &= (hi >= lo).all(1)
+    tri, lo, hi, area = tri[keep], lo[keep], hi[keep], area[keep]
+    # edge functions e_i(x, y) = A_i x + B_i y + C_i, >= 0 inside for either winding
+    p, q = tri, np.roll(tri, -1, axis=1)
+    sign = np.sign(area)[:, None]
+    A = -(q[:, :, 1] - p[:, :, 1]) * sign
+    B = (q[:, :, 0] - p[:, :, 0]) * sign
+    C = -(A * p[:, :, 0] + B * p[:, :, 1])
+    size = (hi - lo).max(1) + 1
     s = 1
     while len(size) and s < 2 * max(width, height, 1):
-        group = (size <= s) & (size > s // 2) if s > 1 else size <= 1
-        if group.any():
-            g = np.nonzero(group & (area != 0))[0]
+        g = np.nonzero((size <= s) & (size > s // 2))[0]
+        if len(g):
             off = np.arange(s)
-            px = lo[g, 0, None, None] + off[None, None, :]  # (G, 1, s)
-            py = lo[g, 1, None, None] + off[None, :, None]  # (G, s, 1)
+            px = lo[g, 0, None] + off  # (G, s)
+            py = lo[g, 1, None] + off
             x, y = px + 0.5, py + 0.5
-            sign = np.sign(area[g])[:, None, None]
-            inside = np.ones((len(g), s, s), bool)
-            for p, q in ((a, b), (b, c), (c, a)):
-                e = (q[g, 0] - p[g, 0])[:, None, None] * (y - p[g, 1][:, None, None]) - \
-                    (q[g, 1] - p[g, 1])[:, None, None] * (x - p[g, 0][:, None, None])
-                inside &= e * sign >= 0
-            inside &= (px <= hi[g, 0, None, None]) & (py <= hi[g, 1, None, None])
+            inside = (px <= hi[g, 0, None])[:, None, :] & (py <= hi[g, 1, None])[:, :, None]
+            for i in range(3):
+                inside &= (A[g, i, None] * x)[:, None, :] + (B[g, i, None] * y + C[g, i, None])[:, :, None] >= 0
             gi, yi, xi = np.nonzero(inside)
-            mask[py[gi, yi, 0], px[gi, 0, xi]] = True
+            mask[py[gi, yi], px[gi, xi]] = True
         s *= 2
     return mask
 
@@ -258,12 +262,12 @@ def _check(ds: ObManDataset, k: int, expected: dict, rep: SampleReport) -> None:
     # ---- object mask vs the projected meshes
     if "obj_path" in meta:
         obj = segm["obj"] == OBJECT_LABEL
-        meshes = {"object_iou": (ds.object_mesh(k, meta), OBJECT_IOU_MIN)}
+        meshes = {"object_iou": (ds.object_mesh(k, meta), OBJECT_IOU_MIN, False)}
         watertight = ds.watertight_mesh(k, meta)
         if watertight is not None:
-            meshes["object_iou_watertight"] = (watertight, WATERTIGHT_IOU_MIN)
-        for key, ((verts, faces), minimum) in meshes.items():
-            sil = rasterize_silhouette(project_cv(K, verts, cam_extr), faces, H, W)
+            meshes["object_iou_watertight"] = (watertight, WATERTIGHT_IOU_MIN, True)
+        for key, ((verts, faces), minimum, closed) in meshes.items():
+            sil = rasterize_silhouette(project_cv(K, verts, cam_extr), faces, H, W, closed)
             union = int(np.count_nonzero(sil | obj))
             iou = int(np.count_nonzero(sil & obj)) / union if union else 1.0
             rep.figures[key] = iou
@@ -276,19 +280,19 @@ def _check(ds: ObManDataset, k: int, expected: dict, rep: SampleReport) -> None:
 _WORKER: dict = {}
 
 
-def _worker_init(root: str, shapenet_root) -> None:
+def _worker_init(root: str, shapenet_root, per_sample) -> None:
     _WORKER.clear()
-    _WORKER.update(root=root, shapenet_root=shapenet_root, datasets={})
+    _WORKER.update(root=root, shapenet_root=shapenet_root, per_sample=per_sample, datasets={})
 
 
-def _worker_check(job: tuple[str, int]) -> SampleReport:
+def _worker_run(job: tuple[str, int]):
     split, k = job
     cache = _WORKER["datasets"]
     if split not in cache:
         ds = ObManDataset(_WORKER["root"], split, shapenet_root=_WORKER["shapenet_root"])
         cache[split] = (ds, _expected(ds))
     ds, expected = cache[split]
-    return check_sample(ds, k, expected)
+    return _WORKER["per_sample"](ds, k, expected)
 
 
 def dataset_splits(root) -> list[str]:
@@ -300,31 +304,42 @@ def dataset_splits(root) -> list[str]:
     return found
 
 
-def run_checks(root, workers: int | None = None, shapenet_root=None, progress: bool = False) -> list[SampleReport]:
-    """Check every sample of every split; `workers` processes (default: the CPU count)."""
+def worker_count(workers: int | None, jobs: int) -> int:
+    return max(1, min(workers or os.cpu_count() or 1, jobs or 1))
+
+
+def map_samples(root, per_sample, workers: int | None = None, shapenet_root=None, progress: bool = False,
+                desc: str = "samples") -> list:
+    """``per_sample(ds, k, expected)`` for every sample of every split, in sample order, run in
+    `workers` forked processes (default: the CPU count). `expected` holds dataset.json's figures."""
     jobs = [(s, k) for s in dataset_splits(root) for k in range(len(ObManDataset(root, s)))]
     import OpenEXR  # noqa: F401  imported once here, not in every worker (trimesh takes ~2 s)
     import trimesh  # noqa: F401
 
     import obman_gen.scene.object_mesh  # noqa: F401
-    workers = max(1, min(workers or os.cpu_count() or 1, len(jobs) or 1))
+    workers = worker_count(workers, len(jobs))
+    pool = None
     if workers == 1:
-        _worker_init(str(root), shapenet_root)
-        it = map(_worker_check, jobs)
-        pool = None
+        _worker_init(str(root), shapenet_root, per_sample)
+        it = map(_worker_run, jobs)
     else:
-        pool = mp.get_context("fork").Pool(workers, _worker_init, (str(root), shapenet_root))
-        it = pool.imap(_worker_check, jobs, chunksize=max(1, min(32, len(jobs) // (4 * workers))))
+        pool = mp.get_context("fork").Pool(workers, _worker_init, (str(root), shapenet_root, per_sample))
+        it = pool.imap(_worker_run, jobs, chunksize=max(1, min(32, len(jobs) // (4 * workers))))
     try:
         if progress:
             from tqdm import tqdm
 
-            it = tqdm(it, total=len(jobs), desc="validate", unit="sample")
+            it = tqdm(it, total=len(jobs), desc=desc, unit="sample")
         return list(it)
     finally:
         if pool is not None:
             pool.close()
             pool.join()
+
+
+def run_checks(root, workers: int | None = None, shapenet_root=None, progress: bool = False) -> list[SampleReport]:
+    """Check every sample of every split."""
+    return map_samples(root, check_sample, workers, shapenet_root, progress, desc="validate")
 
 
 def summarise(reports: list[SampleReport], seconds: float, workers: int) -> dict:
@@ -372,7 +387,7 @@ def validate_dataset(root, as_json: bool = False, workers: int | None = None, sh
     """(report text, or the report dict when `as_json`; True when no sample has a violation)."""
     t0 = time.perf_counter()
     reports = run_checks(root, workers, shapenet_root, progress)
-    used = max(1, min(workers or os.cpu_count() or 1, len(reports) or 1))
+    used = worker_count(workers, len(reports))
     summary = summarise(reports, time.perf_counter() - t0, used)
     ok = summary["failed_samples"] == 0 and summary["samples"] > 0
     summary["ok"] = ok

@@ -1,0 +1,58 @@
+"""preview draws the labels where they belong; the benchmark runner survives missing scripts."""
+
+from __future__ import annotations
+
+import importlib.util
+import sys
+from pathlib import Path
+
+import numpy as np
+from PIL import Image
+
+from obman_gen.dataset.preview import PANELS, depth_image, make_preview, outline
+from test_dataset_synthetic import build_dataset
+
+
+def test_contact_sheet_layout_and_overlays(tmp_path):
+    build_dataset(tmp_path, ids=(0, 2, 5, 9), exr=True)
+    out = make_preview(tmp_path / "data", tmp_path / "sheet.png", n=4, size=64)
+    sheet = np.asarray(Image.open(out).convert("RGB"))
+    gap = 4
+    assert sheet.shape == (2 * 64 + gap, 2 * (PANELS * 64) + gap, 3)  # 2 x 2 samples, 4 panels each
+    first = sheet[:64, :64].astype(int)
+    green = (first[..., 1] > 200) & (first[..., 0] < 60) & (first[..., 2] < 60)
+    red = (first[..., 0] > 200) & (first[..., 1] < 60) & (first[..., 2] < 60)
+    assert green.sum() > 20 and red.sum() > 20  # hand and object outlines drawn
+    depth_panel = sheet[:64, 64:128]
+    assert (depth_panel.sum(-1) == 0).mean() > 0.3  # background stays black
+
+
+def test_depth_colours_and_outline():
+    d = np.zeros((4, 4))
+    d[1:3, 1:3] = [[0.5, 0.6], [0.7, 0.8]]
+    img = depth_image(d)
+    assert (img[0] == 0).all() and not np.array_equal(img[1, 1], img[2, 2])  # near and far differ
+    mask = np.zeros((5, 5), bool)
+    mask[1:4, 1:4] = True
+    ring = outline(mask)
+    assert ring.sum() == 8 and not ring[2, 2]
+
+
+def _run_all():
+    spec = importlib.util.spec_from_file_location("run_all", Path(__file__).parents[1] / "bench" / "run_all.py")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules["run_all"] = module  # dataclasses look their module up
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_bench_runner_reports_missing_script_and_parses_figures(tmp_path, monkeypatch):
+    run_all = _run_all()
+    row = run_all.run_stage(run_all.Stage("nothing", "no_such_bench.py", "x", "-"), timeout=10)
+    assert row["figure"] == "not available"
+    script = tmp_path / "fake.py"
+    script.write_text('"""Fake benchmark: prints a figure."""\nprint("warming up")\nprint("seconds per sample: 1.5")\n')
+    monkeypatch.setattr(run_all, "BENCH", tmp_path)
+    row = run_all.run_stage(run_all.Stage("fake", "fake.py", r"^seconds per sample", "s"), timeout=60)
+    assert row["figure"] == "seconds per sample: 1.5" and row["how"] == "Fake benchmark: prints a figure."
+    assert "not available" in run_all.run_validate(tmp_path / "none")["figure"]
