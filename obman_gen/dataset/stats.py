@@ -202,28 +202,29 @@ def simulate_displacement(geom: ObjectGeometry, hand_points: np.ndarray, gravity
     ratio CONTACT_ZETA (stiff: resting penetration g (dt / CONTACT_OMEGA_DT)^2, ~30 um here, and
     stable under explicit integration). The object keeps its mass and inertia (uniform DENSITY)
     and is integrated with semi-implicit Euler. The object moves, so the hand
-    vertices are taken into its moving frame each step. Vertices farther than 5 cm at the start are
-    ignored (the object would have dropped away before reaching them).
+    vertices are taken into its moving frame each step; a vertex is measured again only once the
+    object can have moved as far as its last distance (conservative advancement). Vertices farther
+    than 5 cm at the start are ignored (the object would have dropped away before reaching them).
     """
     d0, _ = geom.signed_distance(hand_points)
     keep = d0 < 0.05
-    pts, d0 = hand_points[keep], d0[keep]
+    pts = hand_points[keep]
+    clearance = d0[keep]  # lower bound of each vertex's distance outside the object (< 0: inside)
     R, x = np.eye(3), np.zeros(3)  # object pose: p_world = R (p_obj - com) + com + x
     v, w = np.zeros(3), np.zeros(3)
     I_inv_body = np.linalg.inv(geom.inertia)
     com = geom.com
-    radius = geom.radius
     k_total = geom.mass * (CONTACT_OMEGA_DT / dt) ** 2  # explicit integration stays stable
     c_total = 2.0 * CONTACT_ZETA * geom.mass * CONTACT_OMEGA_DT / dt
-    turned = 0.0  # total rotation angle so far: bounds how far any object point has moved
     for _ in range(int(round(seconds / dt))):
-        # only vertices the object can have reached since t = 0 can be inside it
-        active = d0 <= np.linalg.norm(x) + turned * radius + 1e-4
+        # vertices with clearance left cannot have entered the object since they were last measured
+        active = clearance <= 0
         force, torque = geom.mass * gravity, np.zeros(3)
         d = np.zeros(0)
         if active.any():
             p_all = pts[active]
             d, n_local = geom.signed_distance((p_all - com - x) @ R + com)  # in the object's body frame
+            clearance[active] = d
         inside = d < 0
         if inside.any():
             n = n_local[inside] @ R.T  # world outward normals at the contacts
@@ -244,7 +245,8 @@ def simulate_displacement(geom: ObjectGeometry, hand_points: np.ndarray, gravity
         w = w + dt * (I_inv @ (torque - np.cross(w, (R @ geom.inertia @ R.T) @ w)))
         x = x + dt * v
         R = _rotvec_matrix(dt * w) @ R
-        turned += dt * float(np.linalg.norm(w))
+        # no object point moved farther than this in the step (translation + rotation about the COM)
+        clearance -= dt * (float(np.linalg.norm(v)) + float(np.linalg.norm(w)) * geom.radius) + 1e-9
         if not inside.any() and np.linalg.norm(x) > DROP_M:
             return DROP_M
     return float(np.linalg.norm(x))
@@ -393,9 +395,26 @@ def contact_map_png(path: Path, verts: np.ndarray, faces: np.ndarray, share: np.
             draw.ellipse([xy[i, 0] - 1.5, xy[i, 1] - 1.5, xy[i, 0] + 1.5, xy[i, 1] + 1.5], outline="black")
         views.append(np.asarray(img))
     sheet = Image.fromarray(np.concatenate(views, axis=1))
-    ImageDraw.Draw(sheet).text((6, 6), f"contact share per vertex (<= {CONTACT_M * 1e3:.0f} mm); "
-                                       f"dots: >= {CONTACT_SHARE:.0%} of samples", fill="black")
+    ImageDraw.Draw(sheet).text((6, 6), f"share of samples with the vertex within {CONTACT_M * 1e3:.0f} mm of the "
+                                       f"object: blue 0, red {share.max():.0%}; dots >= {CONTACT_SHARE:.0%}",
+                               fill="black")
     sheet.save(path)
+
+
+def rest_hand_verts(ds: ObManDataset, num_verts: int) -> np.ndarray | None:
+    """The hand model's rest pose (open, flat: the clearest view of the contact map) when
+    dataset.json names a hand that loads here with `num_verts` vertices, else None."""
+    recipe = (ds.manifest or {}).get("recipe", {}).get("hand", {})
+    if not recipe.get("source"):
+        return None
+    try:
+        from obman_gen.models.hand import load_hand
+
+        hand = load_hand(recipe["source"], recipe.get("side", "right"), recipe.get("mano_dir") or None)
+        verts = np.asarray(hand.forward(np.zeros(48)).verts, float)
+    except Exception:  # any reason the model is not here: draw on a sample's hand instead
+        return None
+    return verts if len(verts) == num_verts else None
 
 
 # ---------------------------------------------------------------------- the whole dataset
@@ -407,6 +426,9 @@ def compute_stats(root, out_dir, grasps_dir=None, workers: int | None = None, si
 
     from obman_gen.objects.synsets import SYNSET_CATEGORIES
 
+    import time
+
+    t0 = time.perf_counter()
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     folders = tuple(grasp_folders(grasps_dir))
@@ -460,7 +482,12 @@ def compute_stats(root, out_dir, grasps_dir=None, workers: int | None = None, si
             "samples": len(contacts), "vertices_at_or_above_share": int((share >= CONTACT_SHARE).sum()),
             "vertex_ids": np.nonzero(share >= CONTACT_SHARE)[0].tolist(),
             "max_share": float(share.max())}
-        contact_map_png(out / "contact_map.png", np.asarray(ds.meta(0)["verts_3d"], float), ds.hand_faces, share)
+        verts = rest_hand_verts(ds, nv)
+        stats["contact_regions"]["drawn_on"] = "rest pose" if verts is not None else f"sample {ds.ids[0]}"
+        if verts is None:
+            verts = np.asarray(ds.meta(0)["verts_3d"], float)
+        contact_map_png(out / "contact_map.png", verts, ds.hand_faces, share)
+    stats["seconds"] = round(time.perf_counter() - t0, 2)
     stats["per_sample"] = [{k: v for k, v in r.items() if k != "contacts"} for r in rows]
     (out / "stats.json").write_text(json.dumps(stats, indent=1))
     return stats
