@@ -9,7 +9,7 @@ from PIL import Image
 from obman_gen.objects import build_catalog
 from obman_gen.objects import catalog as catalog_module
 
-from test_objects_catalog import CUBE_OBJ, MTL, Cfg, write_model
+from test_objects_catalog import CUBE_OBJ, Cfg, write_model
 
 BOTTLE = "02876657"
 

@@ -20,8 +20,7 @@ import numpy as np
 from PIL import Image
 
 from obman_gen.objects.objfile import Material, TexturedPart, write_mtl, write_obj
-from obman_gen.objects.shapes import (circle_rings, loft, open_band, revolve, rotation_x, rotation_z,
-                                      rounded_box, sheet, transformed)
+from obman_gen.objects.shapes import loft, open_band, revolve, rotation_x, rounded_box, sheet, transformed
 from obman_gen.objects.synsets import PRIMITIVES, class_folder
 from obman_gen.seeds import stage_rng
 

@@ -11,8 +11,15 @@ as the vertices passed in. It is computed on a regular grid of spacing h = 1.67 
 zero level set of (exact distance - offset) near the surface and +-h elsewhere, extracted by
 marching cubes, checked and simplified by manifold3d, and its vertices finally moved onto the
 exact offset surface along the distance gradient. The inside/outside split is a 6-connected
-flood fill from the grid border, which the band within `offset` of the surface (thicker than h,
-so without 6-tunnels) cannot cross: closed thin walls keep their inside.
+flood fill from the grid border, which the band within offset + h/4 of the surface cannot cross
+(its thickness 2 offset + h/2 = 1.7 h exceeds h, so a digital plane of it has no 6-tunnels):
+closed thin walls keep their inside.
+
+Known limits: flat triangles bridge the offset's sharp concave creases, up to ~0.45 h beyond the
+offset; crevices and gaps between parts narrower than about 2 hole_close are filled; a hole wider
+than about hole_close lets the flood fill in, and the part becomes a shell of thickness
+2 offset around its surface (still closed; its volume is then the shell's). Parts that do not
+touch stay separate components of the one closed mesh (reported as `parts`).
 
 The reported Hausdorff distance is symmetric between the watertight solid and the raw surface:
 the larger of (a) the farthest watertight surface sample from the raw mesh and (b) the farthest
@@ -47,7 +54,8 @@ class WatertightError(ObmanError):
 
 @dataclass(frozen=True)
 class WatertightParams:
-    offset_m: float = 0.0006        # thickening of the raw surface (sets the grid, h = 1.67 offset)
+    offset_m: float = 0.0006        # thickening of the raw surface
+    spacing_ratio: float = 1.67     # grid spacing h / offset (2 already lets sheets leak: keep it)
     hole_close_m: float = 0.0012    # holes narrower than about this are capped
     simplify_m: float = 0.0001      # manifold3d simplification tolerance
     samples_per_cell: float = 3.0   # raw surface samples per h^2 of area
@@ -57,7 +65,7 @@ class WatertightParams:
 
     @property
     def spacing_m(self) -> float:
-        return self.offset_m / 0.6
+        return self.offset_m * self.spacing_ratio
 
 
 @dataclass
