@@ -1,12 +1,14 @@
 """Renderer benchmark: seconds per sample by stage, ratio to three bare Cycles renders, memory, noise.
 
     PYTHONPATH=. python bench/render.py [--width 256] [--samples 64] [--threads 2] [--n 8]
-        [--rss-samples 200] [--reference-samples 1024]
+        [--rss-samples 200] [--reference-samples 1024] [--physical]
 
 The scene stands in for a real sample: a ~12k-triangle box body plus a ~20k-triangle textured sphere
-(about Anny's 27k-triangle body plus an object), ObMan's SH lighting, a photo background. Every sample
-moves the object and changes the lighting, so the in-place update path is exercised. This process
-imports bpy: it is a render worker.
+(about Anny's 27k-triangle body plus an object), ObMan's SH lighting (or an area light), a photo
+background. Timed samples move the object and change the lighting (the in-place update path); the
+memory samples also change the object's topology and texture every sample (the rebuild path).
+Wall times suffer from other processes on a shared machine; CPU times (all threads of this process)
+much less. This process imports bpy: it is a render worker.
 """
 from __future__ import annotations
 
@@ -23,24 +25,27 @@ from skimage import data
 from obman_gen.dataset.writer import encode_sample, publish_sample
 from obman_gen.render.cycles import Renderer
 from obman_gen.render.demo import OBMAN_SH, demo_scene
-from obman_gen.render.scene import RenderSettings, ShLighting
+from obman_gen.render.scene import Light, PhysicalLighting, RenderSettings, ShLighting
 
 STAGES = ("update", "render_colour", "render_label", "read_back", "encode", "write")
 
 
-def bench_scene(width: int, index: int, churn: bool = False):
-    """Sample `index`; with `churn`, a new object (one of 12 names, more than the renderer keeps) and
-    a new object texture every sample, as when every sample draws its object and texture."""
+def bench_scene(width: int, index: int, churn: bool = False, physical: bool = False):
+    """Sample `index`; with `churn`, a new object texture every sample, as when every sample draws
+    its object and texture; with `physical`, an environment and an area light instead of SH."""
     rng = np.random.default_rng(index)
     coeffs = OBMAN_SH + 0.1 * rng.uniform(-1, 1, 9)
+    lighting = ShLighting(coeffs)
+    if physical:
+        lighting = PhysicalLighting(0.5, (Light("AREA", (0.1, 0.3, -0.1), 0.2, 8.0, target=(0.0, 0.0, -0.55)),))
     centre = (0.01 * rng.uniform(-1, 1), 0.01 * rng.uniform(-1, 1), -0.5)
     texture = data.chelsea()
     if churn:
         texture = (texture * rng.uniform(0.5, 1.0, 3)).astype(np.uint8)
-    return demo_scene(width, width, lighting=ShLighting(coeffs), background=data.astronaut(), seed=index,
+    return demo_scene(width, width, lighting=lighting, background=data.astronaut(), seed=index,
                       body_texture=data.coffee(), object_texture=texture, body_subdivisions=4,
-                      object_subdivisions=5, object_centre=centre,
-                      object_name=f"object{index % 12}" if churn else "object")
+                      object_centre=centre,
+                      object_subdivisions=5 if index % 2 or not churn else 4)
 
 
 def rss_mb() -> float:
@@ -75,7 +80,9 @@ def main():
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--n", type=int, default=8, help="timed samples")
     parser.add_argument("--rss-samples", type=int, default=0, help="extra samples to watch memory over")
-    parser.add_argument("--reference-samples", type=int, default=0, help="PSNR against this many samples")
+    parser.add_argument("--reference-samples", type=int, default=0,
+                        help="PSNR against this many samples (no adaptive sampling, no denoising)")
+    parser.add_argument("--physical", action="store_true", help="area light and shadows instead of SH")
     args = parser.parse_args()
     sys.stdout.reconfigure(line_buffering=True)  # progress lines appear while Blender logs
     settings = RenderSettings(samples=args.samples, threads=args.threads)
@@ -83,7 +90,7 @@ def main():
     out = tempfile.mkdtemp(prefix="obman_bench_")
     triangles = sum(len(m.faces) for m in bench_scene(args.width, 0).meshes)
     print(f"# {args.width}x{args.width}, {triangles} triangles, {settings}")
-    render_and_write(renderer, bench_scene(args.width, 0), out, 0)  # warm-up: kernels, BVH, images
+    render_and_write(renderer, bench_scene(args.width, 0, physical=args.physical), out, 0)  # warm-up: kernels, BVH, images
 
     # Wall seconds by stage; the totals also in CPU seconds of this process (all render threads),
     # which other processes on a shared machine disturb much less than wall time.
@@ -91,7 +98,7 @@ def main():
     print("sample " + " ".join(f"{s:>13}" for s in STAGES)
           + "   total  3 bare   ratio | cpu total  cpu 3 bare  cpu ratio")
     for i in range(1, args.n + 1):
-        scene = bench_scene(args.width, i)
+        scene = bench_scene(args.width, i, physical=args.physical)
         cpu = time.process_time()
         timings, _ = render_and_write(renderer, scene, out, i)
         cpu = time.process_time() - cpu
@@ -121,10 +128,12 @@ def main():
                 wall, cpu = time.perf_counter(), time.process_time()
 
     if args.reference_samples:
-        scene = bench_scene(args.width, 1)
+        scene = bench_scene(args.width, 1, physical=args.physical)
         default = renderer.render(scene)
         renderer.close()
-        reference = Renderer(dataclasses.replace(settings, samples=args.reference_samples)).render(scene)
+        reference_settings = dataclasses.replace(settings, samples=args.reference_samples, adaptive_threshold=0.0,
+                                                 denoise=False)
+        reference = Renderer(reference_settings).render(scene)
         for name in ("full", "hand", "obj"):
             print(f"PSNR {name} at {args.samples} spp vs {args.reference_samples} spp: "
                   f"{psnr(default[name].rgb, reference[name].rgb):.2f} dB")

@@ -174,6 +174,15 @@ def test_deterministic_and_updated_in_place(renderer, scene, result):
         np.testing.assert_array_equal(again[name].segm, result[name].segm)
 
 
+def test_same_pixels_in_a_new_process(scene, result):
+    """A sample re-rendered by another worker (fresh Blender) is bit-identical."""
+    with RenderProcess(SETTINGS) as other:
+        again = other.render(scene)
+    for name in ("full", "hand", "obj"):
+        np.testing.assert_array_equal(again[name].rgb, result[name].rgb)
+        np.testing.assert_array_equal(again[name].depth, result[name].depth)
+
+
 def test_physical_lighting_casts_shadows(renderer):
     """A light above the camera: the object's shadow darkens the body in the full pass only (the
     hand pass has no object, hence no shadow)."""

@@ -52,6 +52,13 @@ def test_layout_and_nothing_left_behind(written):
     assert not list(split.glob(".tmp-*"))
 
 
+def test_no_bpy_on_import():
+    code = ("import sys, obman_gen.render, obman_gen.render.scene, obman_gen.render.keep, "
+            "obman_gen.render.worker, obman_gen.render.demo, obman_gen.dataset.writer; "
+            "assert 'bpy' not in sys.modules")
+    subprocess.run([sys.executable, "-c", code], check=True)
+
+
 def test_meta_loads_with_standard_pickle_alone(written):
     _, result, meta_path = written
     assert meta_path.read_bytes()[:2] == b"\x80\x02"  # protocol 2
