@@ -194,6 +194,15 @@ def test_physical_lighting_casts_shadows(renderer):
     assert lit["hand"].rgb[body].mean() > 40
 
 
+def test_sun_direction(renderer):
+    """A sun behind the camera lights the faces looking at it; the same sun behind the body does not."""
+    front, back = (renderer.render(demo_scene(32, 32, lighting=PhysicalLighting(0.0, (
+        Light("SUN", direction, 0.05, 3.0),)))) for direction in ((0.0, 0.0, 1.0), (0.0, 0.0, -1.0)))
+    torso = interior(front["hand"].segm == 1)
+    assert front["hand"].rgb[torso].mean() > 100
+    assert back["hand"].rgb[torso].mean() < 10
+
+
 def test_keep_rules(result):
     assert keep_reason(result, "right", 10, 10, 0.4) is None
     assert keep_reason(result, "left", 10, 10, 0.4) == "hand_pixels"

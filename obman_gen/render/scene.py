@@ -73,7 +73,8 @@ class ShLighting:
     """ObMan's lighting: 9 grey spherical-harmonics coefficients, applied as emission (no shadows).
 
     Order (L00, L1-1, L10, L11, L2-2, L2-1, L20, L21, L22), evaluated with the irradiance formula of
-    Ramamoorthi and Hanrahan (2001) on the shading normal in the camera frame, as SURREAL's sh.osl.
+    Ramamoorthi and Hanrahan (2001) on the shading normal in the camera frame (the formula of the
+    sh.osl shader SURREAL and ObMan used), times the texture, as emission.
     """
     coeffs: np.ndarray
 
