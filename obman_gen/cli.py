@@ -48,11 +48,6 @@ set_option = click.option("--set", "overrides", multiple=True, metavar="KEY=VALU
                           help="Override a recipe key, e.g. --set image.width=128 (repeatable).")
 
 
-def _later(issue: int, what: str) -> None:
-    click.echo(f"obman-gen: {what} is not implemented yet (tracked in issue {issue}).", err=True)
-    sys.exit(2)
-
-
 @click.group(cls=_Group, context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(package_name="obman-gen")
 def main() -> None:
@@ -191,26 +186,42 @@ def render(recipe_path: str, overrides: tuple[str, ...], out: Path, split: str |
 @main.command()
 @click.argument("dataset", type=click.Path(path_type=Path))
 @click.option("--json", "as_json", is_flag=True, help="Print the report as JSON.")
-def validate(dataset: Path, as_json: bool) -> None:
-    """Check every sample of a dataset against its labels."""
-    _later(8, "validate")
+@click.option("--workers", type=int, default=None, help="Processes (default: all cores).")
+@click.option("--shapenet-root", type=click.Path(path_type=Path), default=None,
+              help="Where the object files of a released ObMan dataset are.")
+def validate(dataset: Path, as_json: bool, workers: int | None, shapenet_root: Path | None) -> None:
+    """Check every sample of a dataset against its labels; exit 1 on any violation."""
+    from obman_gen.dataset.validate import validate_dataset
+
+    report, ok = validate_dataset(dataset, as_json, workers, shapenet_root, progress=not as_json)
+    click.echo(json.dumps(report, indent=1) if as_json else report)
+    if not ok:
+        sys.exit(1)
 
 
 @main.command()
 @click.argument("dataset", type=click.Path(path_type=Path))
-@click.option("--out", type=click.Path(path_type=Path), required=True)
-def stats(dataset: Path, out: Path) -> None:
+@click.option("--out", type=click.Path(path_type=Path), required=True, help="Folder for stats.json and plots.")
+@click.option("--grasps", "grasps_dir", type=click.Path(path_type=Path), default=None,
+              help="Grasp files of the dataset (default: found from dataset.json).")
+@click.option("--no-simulate", is_flag=True, help="Skip the gravity simulation.")
+def stats(dataset: Path, out: Path, grasps_dir: Path | None, no_simulate: bool) -> None:
     """Plots and JSON of grasp quality, balance, visibility and plausibility."""
-    _later(8, "stats")
+    from obman_gen.dataset.stats import compute_stats
+
+    compute_stats(dataset, out, grasps_dir, simulate=not no_simulate, progress=True)
+    click.echo(f"stats: {out / 'stats.json'}")
 
 
 @main.command()
 @click.argument("dataset", type=click.Path(path_type=Path))
-@click.option("--out", type=click.Path(path_type=Path), required=True)
-@click.option("-n", "count", type=int, default=16)
+@click.option("--out", type=click.Path(path_type=Path), required=True, help="PNG file to write.")
+@click.option("-n", "count", type=int, default=16, help="Number of samples.")
 def preview(dataset: Path, out: Path, count: int) -> None:
     """A contact sheet of samples with their labels drawn on."""
-    _later(8, "preview")
+    from obman_gen.dataset.preview import make_preview
+
+    click.echo(f"preview: {make_preview(dataset, out, count)}")
 
 
 if __name__ == "__main__":

@@ -33,6 +33,11 @@ def test_shipped_recipe_renders(name, tmp_path):
             assert meta["affine_transform"].shape == (4, 4)
         else:
             assert "affine_transform" not in meta
+    # The labels are true of the pixels (the dataset tools' independent checks).
+    from obman_gen.dataset.validate import validate_dataset
+
+    report, ok = validate_dataset(tmp_path, workers=1)
+    assert ok, report
     if name == "white_background" and metas:
         import numpy as np
         from PIL import Image
