@@ -307,7 +307,10 @@ def sample_row(ds: ObManDataset, k: int, context: dict, simulate: bool = True, f
     d, _ = geom.signed_distance(hand)
     row["max_penetration_mm"] = float(max(0.0, -d.min()) * 1e3)
     row["contacts"] = np.packbits(d < CONTACT_M)
-    loops = context.setdefault("loops", boundary_loops(ds.hand_faces))
+    key = hash(ds.hand_faces.tobytes())
+    if key not in context:
+        context[key] = boundary_loops(ds.hand_faces)
+    loops = context[key]
     if geom.manifold is not None:
         hv, hf = closed_hand(hand, ds.hand_faces, loops)
         hand_m = _manifold(hv, hf)
@@ -497,4 +500,4 @@ def _row(ds: ObManDataset, k: int, expected: dict, simulate_every: int, folders:
     return sample_row(ds, k, _CONTEXT, bool(simulate_every) and k % simulate_every == 0, folders)
 
 
-_CONTEXT: dict = {}  # per process: the hand's boundary loops
+_CONTEXT: dict = {}  # per process: the hand's boundary loops, by its faces

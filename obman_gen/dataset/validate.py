@@ -108,6 +108,7 @@ class SampleReport:
     violations: list[tuple[str, str]] = field(default_factory=list)  # (check, message)
     figures: dict = field(default_factory=dict)
     ms: float = 0.0
+    cpu_ms: float = 0.0
 
     def fail(self, check: str, message: str) -> None:
         self.violations.append((check, message))
@@ -125,13 +126,13 @@ def _expected(ds: ObManDataset) -> dict:
 def check_sample(ds: ObManDataset, k: int, expected: dict | None = None) -> SampleReport:
     """All checks of one sample (see the module docstring)."""
     expected = _expected(ds) if expected is None else expected
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     rep = SampleReport(ds.split, ds.ids[k])
     try:
         _check(ds, k, expected, rep)
     except (DatasetError, KeyError, ValueError, OSError) as exc:
         rep.fail("files", f"{type(exc).__name__}: {exc}")
-    rep.ms = 1e3 * (time.perf_counter() - t0)
+    rep.ms, rep.cpu_ms = 1e3 * (time.perf_counter() - t0), 1e3 * (time.process_time() - c0)
     return rep
 
 
@@ -310,27 +311,41 @@ def worker_count(workers: int | None, jobs: int) -> int:
 
 def map_samples(root, per_sample, workers: int | None = None, shapenet_root=None, progress: bool = False,
                 desc: str = "samples") -> list:
-    """``per_sample(ds, k, expected)`` for every sample of every split, in sample order, run in
-    `workers` forked processes (default: the CPU count). `expected` holds dataset.json's figures."""
-    jobs = [(s, k) for s in dataset_splits(root) for k in range(len(ObManDataset(root, s)))]
+    """``per_sample(ds, k, expected)`` for every sample of every split, results in sample order, run
+    in `workers` forked processes (default: the CPU count). `expected` holds dataset.json's figures.
+    Samples are handed out grouped by object, so that each worker reads an object's meshes once."""
+    datasets = {s: ObManDataset(root, s) for s in dataset_splits(root)}
+    jobs = [(s, k) for s, ds in datasets.items() for k in range(len(ds))]
+    objects = {}
+    for s, ds in datasets.items():
+        for k in range(len(ds)):
+            try:
+                objects[(s, k)] = str(ds.meta(k).get("obj_path", ""))
+            except DatasetError:
+                objects[(s, k)] = ""
+    order = sorted(range(len(jobs)), key=lambda i: (objects[jobs[i]], i))
     import OpenEXR  # noqa: F401  imported once here, not in every worker (trimesh takes ~2 s)
     import trimesh  # noqa: F401
 
     import obman_gen.scene.object_mesh  # noqa: F401
     workers = worker_count(workers, len(jobs))
     pool = None
+    ordered_jobs = [jobs[i] for i in order]
     if workers == 1:
         _worker_init(str(root), shapenet_root, per_sample)
-        it = map(_worker_run, jobs)
+        it = map(_worker_run, ordered_jobs)
     else:
         pool = mp.get_context("fork").Pool(workers, _worker_init, (str(root), shapenet_root, per_sample))
-        it = pool.imap(_worker_run, jobs, chunksize=max(1, min(32, len(jobs) // (4 * workers))))
+        it = pool.imap(_worker_run, ordered_jobs, chunksize=max(1, min(32, len(jobs) // (4 * workers))))
     try:
         if progress:
             from tqdm import tqdm
 
             it = tqdm(it, total=len(jobs), desc=desc, unit="sample")
-        return list(it)
+        results = [None] * len(jobs)
+        for i, result in zip(order, it):
+            results[i] = result
+        return results
     finally:
         if pool is not None:
             pool.close()
@@ -348,6 +363,7 @@ def summarise(reports: list[SampleReport], seconds: float, workers: int) -> dict
         for check in {c for c, _ in r.violations}:
             counts[check] += 1
     ms = np.array([r.ms for r in reports]) if reports else np.zeros(1)
+    cpu_ms = np.array([r.cpu_ms for r in reports]) if reports else np.zeros(1)
     figures = {}
     for key in sorted({k for r in reports for k in r.figures}):
         v = np.array([r.figures[key] for r in reports if key in r.figures])
@@ -361,6 +377,7 @@ def summarise(reports: list[SampleReport], seconds: float, workers: int) -> dict
         "timing": {"seconds": round(seconds, 3), "workers": workers,
                    "ms_per_sample_mean": round(float(ms.mean()), 2),
                    "ms_per_sample_median": round(float(np.median(ms)), 2),
+                   "cpu_ms_per_sample_median": round(float(np.median(cpu_ms)), 2),
                    "ms_per_sample_p95": round(float(np.percentile(ms, 95)), 2),
                    "wall_ms_per_sample": round(1e3 * seconds / max(1, len(reports)), 2)},
     }
@@ -369,7 +386,8 @@ def summarise(reports: list[SampleReport], seconds: float, workers: int) -> dict
 def format_report(summary: dict, root, max_lines: int = 50) -> str:
     t = summary["timing"]
     lines = [f"{root}: {summary['samples']} samples, {summary['failed_samples']} with violations "
-             f"({t['seconds']} s, {t['workers']} workers; per sample per worker {t['ms_per_sample_median']} ms median, "
+             f"({t['seconds']} s, {t['workers']} workers; per sample per worker {t['ms_per_sample_median']} ms median "
+             f"({t['cpu_ms_per_sample_median']} ms CPU), "
              f"{t['ms_per_sample_p95']} ms p95; "
              f"{t['wall_ms_per_sample']} ms wall per sample)"]
     lines += [f"  {check:12s} {n} samples failed" for check, n in summary["violations_by_check"].items()]

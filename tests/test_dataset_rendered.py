@@ -1,0 +1,59 @@
+"""The dataset tools on a dataset the pipeline renders (Blender, synthetic stage products, 48 px)."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from obman_gen.dataset import ObManDataset
+from obman_gen.dataset.preview import make_preview
+from obman_gen.dataset.stats import compute_stats
+from obman_gen.dataset.validate import validate_dataset
+from obman_gen.models.hand import load_hand
+from obman_gen.recipe import load_recipe
+from obman_gen.run.execute import render_dataset
+
+sys.path.insert(0, str(Path(__file__).parent))
+from scene_fixtures import make_products  # noqa: E402
+
+pytestmark = pytest.mark.slow
+OVERRIDES = {"image.width": 48, "image.height": 48, "render.samples": 2, "render.threads": 1,
+             "dataset.train": 4, "dataset.val": 0, "dataset.test": 0,
+             "filter.min_hand_pixels": 5, "filter.min_obj_pixels": 5}
+
+
+@pytest.fixture(scope="module")
+def rendered(tmp_path_factory):
+    root = tmp_path_factory.mktemp("rendered")
+    hand = load_hand("anny", "right")
+    products = make_products(root / "products", hand)
+    out = root / "data"
+    summary = render_dataset(load_recipe("smoke", OVERRIDES), out, ["train"], progress=False, products=products)
+    if summary.written < 2:
+        pytest.skip(f"too few samples kept: {summary.line()}")
+    manifest = json.loads((out / "dataset.json").read_text())  # the fake products carry no hand info
+    manifest["hand"] = {"faces": np.asarray(hand.faces).tolist(), "num_verts": int(len(hand.forward(np.zeros(48)).verts))}
+    (out / "dataset.json").write_text(json.dumps(manifest))
+    return out, Path(products.grasps_dir)
+
+
+def test_rendered_dataset_validates(rendered):
+    report, ok = validate_dataset(rendered[0], as_json=True, workers=2)
+    assert ok, report["violations"]
+    assert report["figures"]["object_iou"]["min"] > 0.99  # the box as rendered, exactly
+
+
+def test_rendered_dataset_reads_stats_and_previews(rendered, tmp_path):
+    data, grasps = rendered
+    ds = ObManDataset(data, "train")
+    s = ds[0]
+    assert s["depth"]["full"].shape == (48, 48) and s["K"][0, 0] == pytest.approx(480 * 48 / 256)
+    assert np.isfinite(s["obj_verts"]).all() and (s["obj_verts"][:, 2] < 0).all()
+    stats = compute_stats(data, tmp_path / "stats", grasps_dir=grasps, workers=1, sim_samples=2)
+    assert stats["samples"] == len(ds) and stats["grasp_file_matches"] == len(ds)  # found by object and G
+    assert stats["displacement_mm"]["count"] == 2
+    assert make_preview(data, tmp_path / "sheet.png", n=4).is_file()
