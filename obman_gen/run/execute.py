@@ -10,6 +10,7 @@ running it twice gives the same bytes.
 from __future__ import annotations
 
 import collections
+import dataclasses
 import hashlib
 import json
 import time
@@ -29,9 +30,11 @@ CHUNK_SIZE = 4
 
 
 def recipe_fingerprint(recipe: Recipe) -> str:
-    """What makes two runs the same dataset: every key except the split sizes."""
+    """What makes two runs the same dataset: every key except the split sizes and the keys that only
+    change speed (render threads and worker recycling; Cycles output does not depend on threads)."""
     d = recipe.to_dict()
     d["dataset"] = {k: v for k, v in d["dataset"].items() if k not in SPLITS}
+    d["render"] = {k: v for k, v in d["render"].items() if k not in ("threads", "recycle_every")}
     return hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()
 
 
@@ -115,6 +118,9 @@ def render_dataset(recipe: Recipe, out: Path, splits: list[str] | None = None, s
 
     t0 = time.perf_counter()
     out = Path(out)
+    if (workers > 1 or scheduler) and recipe.render.threads == 0:
+        # One render thread per worker process, instead of every worker taking every core.
+        recipe = dataclasses.replace(recipe, render=dataclasses.replace(recipe.render, threads=1))
     check_writable(out)
     check_same_recipe(out, recipe_fingerprint(recipe))
     splits = list(splits or SPLITS)
