@@ -142,3 +142,13 @@ def test_all_nine_categories_watertight_within_the_bound(tmp_path):
         assert np.allclose(mesh.bounds, [raw.min(0) * e.scale - e.offset_mm / 1e3, raw.max(0) * e.scale + e.offset_mm / 1e3],
                            atol=3e-4)
     assert load_catalog(tmp_path) == entries
+
+
+def test_procedural_catalog_lists_exactly_the_requested_models(tmp_path):
+    from obman_gen.objects import catalog
+
+    cfg = ObjectsConfig(per_class=2, categories=("knife",), primitives=("cube",))
+    refs = catalog.model_refs(cfg, 4, tmp_path)
+    fewer = catalog.model_refs(ObjectsConfig(per_class=1, categories=("knife",)), 4, tmp_path)
+    assert [r.category for r in refs] == ["knife", "knife", "cube", "cube"]
+    assert fewer == refs[:1]                       # model k depends on (seed, category, k) only

@@ -171,3 +171,10 @@ def test_oversized_mesh_is_rejected_before_allocating():
     v, f = fine_box((0.04, 0.03, 0.02), edge=0.05)
     with pytest.raises(WatertightError, match="grid nodes"):
         run(v * 100, f)
+
+
+def test_stray_unreferenced_vertices_are_ignored():
+    v, f = fine_box((0.03, 0.03, 0.03))
+    wt = run(np.concatenate([v, [[5.0, 5.0, 5.0]]]), f)
+    check_closed(wt)
+    assert wt.volume_m3 == pytest.approx(offset_box_volume(0.03, 0.03, 0.03), rel=0.01)

@@ -294,8 +294,8 @@ def model_refs(cfg, seed: int, out_dir: Path) -> list[ModelRef]:
     generated = out_dir / "procedural_shapenet"
     n = cfg.per_class if cfg.per_class > 0 else DEFAULT_PROCEDURAL_PER_CLASS
     if cfg.source == "procedural":
-        write_procedural_shapenet(generated, categories, n, seed, primitives)
-        return list_models(generated, categories + primitives, n)
+        return _generated_refs(write_procedural_shapenet(generated, categories, n, seed, primitives),
+                               categories + primitives)
     if cfg.source != "shapenet":
         raise ObmanError(f"objects.source: {cfg.source!r} is not 'procedural' or 'shapenet'")
     if not cfg.shapenet_root or not Path(cfg.shapenet_root).is_dir():
@@ -303,9 +303,14 @@ def model_refs(cfg, seed: int, out_dir: Path) -> list[ModelRef]:
                          "ShapeNetCore.v2 (the folder holding the synset folders)")
     refs = list_models(Path(cfg.shapenet_root), categories, cfg.per_class)
     if primitives:
-        write_procedural_shapenet(generated, (), n, seed, primitives)
-        refs += list_models(generated, primitives, n)
+        refs += _generated_refs(write_procedural_shapenet(generated, (), n, seed, primitives), primitives)
     return refs
+
+
+def _generated_refs(objs: list[Path], categories) -> list[ModelRef]:
+    """Refs of exactly the generated models (not whatever else a reused folder holds)."""
+    by_folder = {class_folder(c): c for c in categories}
+    return [ModelRef(by_folder[p.parents[2].name], p.parents[2].name, p.parents[1].name, p) for p in objs]
 
 
 def build_catalog(cfg, seed: int, out_dir: Path, progress: bool = True,

@@ -109,11 +109,12 @@ def _grid_field(vertices, faces, rng, p: WatertightParams):
     h = p.spacing_m
     r = p.offset_m
     pad = r + p.hole_close_m + 3 * h
-    lo = vertices.min(axis=0) - pad
-    shape = np.ceil((vertices.max(axis=0) + pad - lo) / h).astype(int) + 1
+    used = vertices[np.unique(faces)]                 # stray unreferenced vertices do not count
+    lo = used.min(axis=0) - pad
+    shape = np.ceil((used.max(axis=0) + pad - lo) / h).astype(int) + 1
     n_nodes = int(np.prod(shape))
     if n_nodes > p.max_grid_nodes:
-        size = np.ptp(vertices, axis=0)
+        size = np.ptp(used, axis=0)
         raise WatertightError(f"scaled size {size[0]:.3g} x {size[1]:.3g} x {size[2]:.3g} m needs "
                               f"{n_nodes} grid nodes (limit {p.max_grid_nodes}); is the model unit-"
                               "normalised and objects.scale right?", "too_large")
