@@ -68,3 +68,19 @@ def test_torch_wrapper_imports_torch_only_when_used(built):
     pytest.importorskip("torch")
     tds = ObManDataset(root / "data", "train", shapenet_root=root / "shapenet").torch_dataset(transform=lambda s: s["coords_2d"])
     assert len(tds) == 3 and tds[1].shape == (21, 2)
+
+
+def test_release_loader_mesh_pickle_is_read(tmp_path):
+    """The release's loader caches ShapeNet meshes as model_normalized.pkl dicts; those are read too."""
+    import pickle
+
+    from test_dataset_synthetic import CLASS_ID, CUBE_FACES, CUBE_VERTS, MODEL_ID
+
+    samples = build_dataset(tmp_path)
+    model = tmp_path / "shapenet" / CLASS_ID / MODEL_ID / "models"
+    (model / "model_normalized.obj").unlink()
+    (model / "model_normalized.pkl").write_bytes(pickle.dumps({"vertices": CUBE_VERTS, "faces": CUBE_FACES}))
+    ds = ObManDataset(tmp_path / "data", "train", shapenet_root=tmp_path / "shapenet")
+    verts, faces = ds.object_mesh(1)
+    np.testing.assert_allclose(verts, samples[2]["obj_verts"], atol=1e-6)
+    np.testing.assert_array_equal(faces, CUBE_FACES)

@@ -4,11 +4,13 @@ how physically plausible its grasps are, as a JSON and PNG plots drawn with pill
 Plausibility, per sample with a watertight object and hand faces (both in our datasets), in the
 camera frame:
 - ``max_penetration_mm``: deepest hand vertex inside the object (exact point-to-mesh distance,
-  signed by the closest face's normal; 0 when no vertex is inside);
+  signed by the closest feature's pseudonormal; 0 when no vertex is inside);
 - ``intersection_cm3``: exact volume of hand ∩ object with manifold3d; the hand mesh is open at the
   wrist, so each boundary loop is closed by a fan around its centroid first;
-- ``displacement_mm``: how far the object's centre of mass moves in SIM_SECONDS under gravity with
-  the hand fixed (see :func:`simulate_displacement`; stands in for ObMan's PyBullet metric);
+- ``displacement_mm``: how far the object's centre of mass moves in SIM_SECONDS under gravity
+  (along the image's down direction, camera -Y) with the hand fixed; see :func:`simulate_displacement`,
+  a numpy penalty-contact rigid-body model standing in for ObMan's PyBullet metric (PyBullet is not
+  a dependency); DROP_M means the object fell out of the hand. At most `sim_samples` samples;
 - contacts: hand vertices within CONTACT_M of the object (or inside it). The contact map shows how
   often each vertex is in contact; vertices in contact in at least CONTACT_SHARE of the samples are
   ObMan's contact regions.
@@ -34,7 +36,7 @@ from obman_gen.objects.distance import SurfaceDistance, face_areas, sample_surfa
 
 CONTACT_M = 0.003
 CONTACT_SHARE = 0.08
-GRAVITY = np.array([0.0, -9.81, 0.0])  # camera frame: +Y is up in the image (FORMAT.md)
+GRAVITY = np.array([0.0, -9.81, 0.0])  # camera frame (FORMAT.md): +Y is up, so this is image-down
 DENSITY = 1000.0  # kg/m^3, uniform object
 SIM_SECONDS, SIM_DT = 1.0, 1e-3
 CONTACT_OMEGA_DT = 0.3  # contact stiffness: all contacts together oscillate at 0.3 / SIM_DT rad/s
