@@ -151,3 +151,17 @@ def test_real_rendered_dataset_passes():
     report, ok = validate_dataset(REAL, as_json=True, workers=2)
     assert ok, report["violations"]
     assert report["figures"]["object_iou"]["min"] > 0.99
+
+
+def test_missing_meta_key_and_truncated_image(pristine, tmp_path):
+    data, shapenet = copy(pristine, tmp_path)
+    path = data / "train" / "meta" / "00000002.pkl"
+    meta = pickle.loads(path.read_bytes())
+    del meta["coords_2d"]
+    path.write_bytes(pickle.dumps(meta, protocol=2))
+    segm = data / "train" / "segm" / "00000005.png"
+    segm.write_bytes(segm.read_bytes()[:40])
+    report, ok = run(data, shapenet)
+    by_id = {v["id"]: (v["check"], v["message"]) for v in report["violations"]}
+    assert by_id[2][0] == "shapes" and "coords_2d" in by_id[2][1]
+    assert by_id[5][0] == "files" and 0 not in by_id

@@ -130,7 +130,9 @@ def check_sample(ds: ObManDataset, k: int, expected: dict | None = None) -> Samp
     rep = SampleReport(ds.split, ds.ids[k])
     try:
         _check(ds, k, expected, rep)
-    except (DatasetError, KeyError, ValueError, OSError) as exc:
+    except KeyError as exc:
+        rep.fail("shapes", f"meta key {exc} missing")
+    except (DatasetError, ValueError, OSError) as exc:  # missing or unreadable files (PIL errors are OSError)
         rep.fail("files", f"{type(exc).__name__}: {exc}")
     rep.ms, rep.cpu_ms = 1e3 * (time.perf_counter() - t0), 1e3 * (time.process_time() - c0)
     return rep
