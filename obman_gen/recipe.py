@@ -77,6 +77,8 @@ class ObjectsConfig:
     max_faces: int = key(500000, "Reject raw meshes with more faces than this.", lo=1)
     primitives: tuple[str, ...] = key((), "Extra primitive objects (HIC used a sphere and a cube).",
                                       choices=("sphere", "cube"))
+    workers: int = key(0, "Processes that build the catalog (0 = one per core); does not change the result.",
+                       lo=0)
     show: bool = key(True, "Render the grasped object; false renders the grasping hand alone in the grasp's "
                            "pose (ObMan's hand-only images) and skips the object keep rules.")
 

@@ -31,16 +31,24 @@ def products(tmp_path_factory):
     return make_products(tmp_path_factory.mktemp("products"), load_hand("anny", "right"))
 
 
-def run_script(products, out: Path, shard: str = "0/1", workers: int = 1) -> str:
+def run_script(products, out: Path, shard: str = "0/1", workers: int = 1, scheduler: bool = False) -> str:
+    """A script rendering the synthetic products; with ``scheduler``, on a Dask cluster it starts
+    itself and hands over by address, as ``--scheduler ADDRESS`` does."""
     i, n = shard.split("/")
+    cluster = ("    from distributed import LocalCluster\n"
+               "    import dask\n"
+               "    dask.config.set({'distributed.worker.daemon': False})\n"
+               "    c = LocalCluster(n_workers=1, threads_per_worker=1, dashboard_address=None)\n"
+               "    address = c.scheduler_address\n") if scheduler else "    address = None\n"
     return ("import sys; sys.path.insert(0, 'tests')\n"
             "from scene_fixtures import FakeProducts\n"
             "from obman_gen.recipe import load_recipe\n"
             "from obman_gen.run.execute import render_dataset\n"
             "if __name__ == '__main__':\n"
             f"    p = FakeProducts({products.catalog_path!r}, {products.grasps_dir!r}, {{}}, {{}})\n"
-            f"    r = load_recipe('smoke', {OVERRIDES!r})\n"
-            f"    s = render_dataset(r, {str(out)!r}, ['train'], {i}, {n}, {workers}, progress=False, products=p)\n"
+            f"    r = load_recipe('smoke', {OVERRIDES!r})\n" + cluster +
+            f"    s = render_dataset(r, {str(out)!r}, ['train'], {i}, {n}, {workers}, address, progress=False,"
+            " products=p)\n"
             "    print(s.line())\n")
 
 
@@ -88,6 +96,16 @@ def test_two_shards_in_two_processes_equal_one_run(products, reference, tmp_path
     assert snapshot(tmp_path) == snap
 
 
+def test_two_processes_on_the_same_shard_do_not_corrupt_it(products, reference, tmp_path):
+    _, snap = reference
+    procs = [subprocess.Popen([sys.executable, "-c", run_script(products, tmp_path)], cwd=ROOT,
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE) for _ in range(2)]
+    for p in procs:
+        _, err = p.communicate(timeout=300)
+        assert p.returncode == 0, err.decode()[-2000:]
+    assert snapshot(tmp_path) == snap
+
+
 def test_kill_and_resume_gives_the_same_dataset(products, reference, tmp_path):
     _, snap = reference
     script = run_script(products, tmp_path)
@@ -113,4 +131,12 @@ def test_dask_local_cluster_with_two_workers(products, reference, tmp_path):
                           capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr[-3000:]
     assert "written" in done.stdout
+    assert snapshot(tmp_path) == snap
+
+
+def test_existing_dask_scheduler(products, reference, tmp_path):
+    _, snap = reference
+    done = subprocess.run([sys.executable, "-c", run_script(products, tmp_path, scheduler=True)], cwd=ROOT,
+                          capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr[-3000:]
     assert snapshot(tmp_path) == snap

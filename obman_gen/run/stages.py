@@ -12,6 +12,7 @@ import dataclasses
 import hashlib
 import importlib.metadata
 import json
+import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -35,8 +36,8 @@ def _key(*parts) -> str:
 
 
 def _objects_inputs(recipe: Recipe) -> dict:
-    """The object keys that change the catalog (``show`` only changes what is rendered)."""
-    return {k: v for k, v in dataclasses.asdict(recipe.objects).items() if k != "show"}
+    """The object keys that change the catalog (``show`` only changes what is rendered, ``workers`` speed)."""
+    return {k: v for k, v in dataclasses.asdict(recipe.objects).items() if k not in ("show", "workers")}
 
 
 def objects_dir(recipe: Recipe) -> Path:
@@ -65,7 +66,8 @@ def build_objects(recipe: Recipe, out: Path | None = None, progress: bool = True
     from obman_gen.objects.catalog import build_catalog
 
     folder = Path(out) if out is not None else objects_dir(recipe)
-    entries = build_catalog(recipe.objects, recipe.dataset.seed, folder, progress=progress)
+    workers = recipe.objects.workers or os.cpu_count() or 1
+    entries = build_catalog(recipe.objects, recipe.dataset.seed, folder, progress=progress, workers=workers)
     return folder, [e if isinstance(e, dict) else dataclasses.asdict(e) for e in entries]
 
 
