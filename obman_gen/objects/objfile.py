@@ -37,6 +37,10 @@ class RawMesh:
     has_uv: bool
     mtl_paths: list[Path] = field(default_factory=list)
     texture_paths: list[Path] = field(default_factory=list)
+    uvs: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))  # (T, 2) texture coordinates
+    face_uvs: np.ndarray = field(default_factory=lambda: np.zeros((0, 3), np.int64))  # (F, 3), -1 = none
+    face_materials: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))  # (F,) into materials, -1
+    materials: list[str] = field(default_factory=list)  # 'usemtl' names in order of first use
 
 
 def count_faces(data: bytes) -> int:
@@ -74,8 +78,13 @@ def read_obj(path: Path, max_faces: int) -> RawMesh:
 
 def _parse_obj(path: Path, text: str) -> RawMesh:
     positions: list[str] = []
+    uv_text: list[str] = []
     n_uv = 0
     tris: list[tuple[int, int, int]] = []
+    tri_uvs: list[tuple[int, int, int]] = []
+    tri_materials: list[int] = []
+    materials: list[str] = []
+    material = -1
     uv_used = False
     mtllibs: list[tuple[int, str]] = []
     lines = text.split("\n")
@@ -93,16 +102,23 @@ def _parse_obj(path: Path, text: str) -> RawMesh:
             positions.append(" ".join(parts[1:4]))
         elif tag == "vt":
             n_uv += 1
+            uv_text.append(" ".join((parts[1:3] + ["0", "0"])[:2]))
+        elif tag == "usemtl":
+            name = " ".join(parts[1:])
+            if name not in materials:
+                materials.append(name)
+            material = materials.index(name)
         elif tag == "f":
             if len(parts) < 4:
                 raise _fail(path, f"line {lineno}: face record with fewer than 3 vertices {line.strip()!r}",
                             truncated_hint, "truncated")
             n_v = len(positions)
-            idx = []
+            idx, uv_idx = [], []
             for token in parts[1:]:
                 fields = token.split("/")
                 try:
                     vi = int(fields[0])
+                    ti = 0
                     if len(fields) > 1 and fields[1]:
                         ti = int(fields[1])
                         uv_used = True
@@ -118,8 +134,11 @@ def _parse_obj(path: Path, text: str) -> RawMesh:
                     raise _fail(path, f"line {lineno}: face uses vertex {fields[0]} but only {n_v} "
                                 f"are defined before it", truncated_hint, "truncated")
                 idx.append(vi - 1)
+                uv_idx.append(ti - 1 if ti > 0 else (n_uv + ti if ti < 0 else -1))
             for k in range(1, len(idx) - 1):
                 tris.append((idx[0], idx[k], idx[k + 1]))
+                tri_uvs.append((uv_idx[0], uv_idx[k], uv_idx[k + 1]))
+                tri_materials.append(material)
         elif tag == "mtllib":
             mtllibs.append((lineno, line.strip()[len("mtllib"):].strip()))
     if not positions or not tris:
@@ -134,8 +153,14 @@ def _parse_obj(path: Path, text: str) -> RawMesh:
         raise _fail(path, f"{int(bad.sum())} vertices have NaN or infinite coordinates (first: vertex "
                     f"{int(np.argmax(bad)) + 1})", "repair or re-export the mesh", "nan")
     mtl_paths, texture_paths = _check_materials(path, mtllibs)
+    try:
+        uvs = np.array(" ".join(uv_text).split(), dtype=np.float64).reshape(-1, 2)
+    except ValueError as exc:
+        raise _fail(path, f"unreadable texture coordinates ({exc})", truncated_hint, "truncated") from exc
     return RawMesh(path=path, vertices=vertices, faces=np.array(tris, dtype=np.int64),
-                   has_uv=uv_used, mtl_paths=mtl_paths, texture_paths=texture_paths)
+                   has_uv=uv_used, mtl_paths=mtl_paths, texture_paths=texture_paths, uvs=uvs,
+                   face_uvs=np.array(tri_uvs, dtype=np.int64).reshape(-1, 3),
+                   face_materials=np.array(tri_materials, dtype=np.int64), materials=materials)
 
 
 def _check_materials(path: Path, mtllibs: list[tuple[int, str]]) -> tuple[list[Path], list[Path]]:
