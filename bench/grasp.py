@@ -38,15 +38,8 @@ def procedural_catalog(work: Path, per_class: int, seed: int, scale: float) -> l
             path = work / "objects" / f"{class_folder(category)}_{oid}.ply"
             meta = path.with_suffix(".json")
             if not meta.is_file():
-                model = build_model(category, stage_rng(seed, "objects.procedural", category, k))
-                verts, faces, n = [], [], 0
-                for part in model.parts:
-                    verts.append(part.vertices)
-                    faces.append(part.faces + n)
-                    n += len(part.vertices)
-                v = np.concatenate(verts)
-                v = (v - 0.5 * (v.min(0) + v.max(0))) / np.linalg.norm(v.max(0) - v.min(0)) * scale
-                wt = make_watertight(v, np.concatenate(faces), np.random.default_rng(0),
+                v, f = build_model(category, stage_rng(seed, "objects.procedural", category, k)).soup()
+                wt = make_watertight(v * scale, f, np.random.default_rng(0),
                                      WatertightParams(offset_m=0.0015, hole_close_m=0.003))
                 path.parent.mkdir(parents=True, exist_ok=True)
                 trimesh.Trimesh(wt.vertices, wt.faces, process=False).export(path)

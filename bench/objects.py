@@ -29,13 +29,8 @@ from obman_gen.seeds import stage_rng
 
 def raw_mesh(category: str, index: int, seed: int, scale: float, min_faces: int):
     """A procedural model's soup of parts at the given scale, subdivided to >= min_faces faces."""
-    model = build_model(category, stage_rng(seed, "objects.procedural", category, index))
-    verts, faces, n = [], [], 0
-    for part in model.parts:
-        verts.append(part.vertices)
-        faces.append(part.faces + n)
-        n += len(part.vertices)
-    v, f = np.concatenate(verts) * scale, np.concatenate(faces)
+    v, f = build_model(category, stage_rng(seed, "objects.procedural", category, index)).soup()
+    v = v * scale
     while len(f) < min_faces:
         v, f = trimesh.remesh.subdivide(v, f)
     return v, f

@@ -34,6 +34,12 @@ class Model:
     materials: list[Material]
     textures: dict[str, np.ndarray]   # file name in images/ -> RGB uint8 image
 
+    def soup(self) -> tuple[np.ndarray, np.ndarray]:
+        """All parts as one triangle soup (vertices, faces), as the OBJ file holds them."""
+        offsets = np.cumsum([0] + [len(p.vertices) for p in self.parts[:-1]])
+        return (np.concatenate([p.vertices for p in self.parts]),
+                np.concatenate([p.faces + o for p, o in zip(self.parts, offsets)]))
+
 
 # ---------------------------------------------------------------- textures
 
