@@ -1,4 +1,5 @@
-"""Renderer benchmark: seconds per sample by stage, ratio to three bare Cycles renders, memory, noise.
+"""Renderer benchmark: seconds per sample by stage, ratio to three bare Cycles renders (one per pass,
+same settings, same process), memory, noise.
 
     PYTHONPATH=. python bench/render.py [--width 256] [--samples 64] [--threads 2] [--n 8]
         [--rss-samples 200] [--reference-samples 1024] [--physical]
@@ -104,7 +105,7 @@ def main():
         cpu = time.process_time() - cpu
         total = sum(timings.values())
         bare_cpu = time.process_time()
-        bare = renderer.bare_render_seconds(scene, repeats=3)
+        bare = renderer.bare_render_seconds(scene)
         bare_cpu = time.process_time() - bare_cpu
         rows.append([timings[s] for s in STAGES] + [total, bare, cpu, bare_cpu])
         print(f"{i:6d} " + " ".join(f"{timings[s]:13.4f}" for s in STAGES)

@@ -426,16 +426,17 @@ class Renderer:
         timings["total"] = time.perf_counter() - t0
         return RenderResult(passes=passes, timings=timings)
 
-    def bare_render_seconds(self, scene: RenderScene, repeats: int = 3) -> float:
-        """Seconds of `repeats` plain renders of `scene`'s full view layer with the colour settings and
-        nothing else (no label scene, no file output): the benchmark's reference."""
+    def bare_render_seconds(self, scene: RenderScene) -> float:
+        """Seconds of three plain renders of `scene`, one per pass (full, object hidden, object alone),
+        with the colour settings and nothing else (no labels, no file output): the benchmark's
+        reference for the cost of `render`."""
         self._update(scene)
         layers = self._colour.view_layers
-        for layer in layers:
-            layer.use = layer.name == PASSES[0]
         try:
             t = time.perf_counter()
-            for _ in range(repeats):
+            for name in PASSES:
+                for layer in layers:
+                    layer.use = layer.name == name
                 bpy.ops.render.render(write_still=False, scene=self._colour.name)
             return time.perf_counter() - t
         finally:
