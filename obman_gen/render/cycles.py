@@ -409,6 +409,8 @@ class Renderer:
         t = time.perf_counter()
         colour = _read_exr(self._colour.render.filepath)
         label = _read_exr(self._label.render.filepath)
+        for path in (self._colour.render.filepath, self._label.render.filepath):
+            os.remove(path)  # a killed worker leaves an empty temp dir, not RAM in /dev/shm
         background = background_pixels(scene.background, scene.width, scene.height)
         labels = {}
         for name in LABEL_LAYERS:
