@@ -52,7 +52,7 @@ def _fail(path: Path, what: str, fix: str, kind: str) -> MeshFileError:
     return MeshFileError(f"{path}: {what}; {fix}", kind)
 
 
-def read_obj(path: Path, max_faces: int) -> RawMesh:
+def read_obj(path: Path, max_faces: int, require_materials: bool = True) -> RawMesh:
     """Read an OBJ file, raising MeshFileError (naming file, problem, remedy) when it is unusable."""
     path = Path(path)
     if not path.is_file():
@@ -73,10 +73,10 @@ def read_obj(path: Path, max_faces: int) -> RawMesh:
             text = data.decode("latin-1")
         except UnicodeDecodeError as exc:  # pragma: no cover - latin-1 decodes any byte
             raise _fail(path, f"undecodable text ({exc})", "re-export the mesh as ASCII OBJ", "not_mesh") from exc
-    return _parse_obj(path, text)
+    return _parse_obj(path, text, require_materials)
 
 
-def _parse_obj(path: Path, text: str) -> RawMesh:
+def _parse_obj(path: Path, text: str, require_materials: bool = True) -> RawMesh:
     positions: list[str] = []
     uv_text: list[str] = []
     n_uv = 0
@@ -152,7 +152,8 @@ def _parse_obj(path: Path, text: str) -> RawMesh:
     if bad.any():
         raise _fail(path, f"{int(bad.sum())} vertices have NaN or infinite coordinates (first: vertex "
                     f"{int(np.argmax(bad)) + 1})", "repair or re-export the mesh", "nan")
-    mtl_paths, texture_paths = _check_materials(path, mtllibs)
+    check = _check_materials if require_materials else _existing_mtls
+    mtl_paths, texture_paths = check(path, mtllibs)
     try:
         uvs = np.array(" ".join(uv_text).split(), dtype=np.float64).reshape(-1, 2)
     except ValueError as exc:
@@ -161,6 +162,11 @@ def _parse_obj(path: Path, text: str) -> RawMesh:
                    has_uv=uv_used, mtl_paths=mtl_paths, texture_paths=texture_paths, uvs=uvs,
                    face_uvs=np.array(tri_uvs, dtype=np.int64).reshape(-1, 3),
                    face_materials=np.array(tri_materials, dtype=np.int64), materials=materials)
+
+
+def _existing_mtls(path: Path, mtllibs: list[tuple[int, str]]) -> tuple[list[Path], list[Path]]:
+    """The material libraries that exist, without judging them (for showing a mesh, not cataloguing it)."""
+    return [m for m in (path.parent / name for _, name in mtllibs) if m.is_file()], []
 
 
 def _check_materials(path: Path, mtllibs: list[tuple[int, str]]) -> tuple[list[Path], list[Path]]:

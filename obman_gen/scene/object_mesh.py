@@ -3,7 +3,8 @@
 ShapeNet models (and the built-in ones) keep their texture images in ``<model>/images/`` and name
 them from the .mtl with ``map_Kd``; a material without an image is drawn in its ``Kd`` colour.
 Geometry is kept as written (the watertight mesh is only for grasping and contact labels); the
-file is read by the catalog's strict reader (:func:`obman_gen.objects.objfile.read_obj`).
+file is read by the catalog's strict reader (:func:`obman_gen.objects.objfile.read_obj`), except that
+a missing material library only means the default grey (a released dataset's objects may lack one).
 """
 
 from __future__ import annotations
@@ -51,7 +52,7 @@ def read_mtl(path: Path) -> dict[str, str | tuple]:
 @lru_cache(maxsize=64)
 def load_textured_parts(raw_path: str) -> tuple[ObjectPart, ...]:
     """The parts of an OBJ grouped by material (cached per process: each object is read once)."""
-    raw = read_obj(Path(raw_path), max_faces=1 << 40)
+    raw = read_obj(Path(raw_path), max_faces=1 << 40, require_materials=False)  # untextured: default grey
     looks: dict[str, str | tuple] = {}
     for mtl in raw.mtl_paths:
         looks.update(read_mtl(mtl))
