@@ -86,20 +86,12 @@ def test_rerun_skips_everything(products, reference):
     assert snapshot(out) == snap
 
 
-def test_two_shards_in_two_processes_equal_one_run(products, reference, tmp_path):
+@pytest.mark.parametrize("shards", [("0/2", "1/2"), ("0/1", "0/1")], ids=["two_shards", "one_shard_twice"])
+def test_two_processes_at_once_equal_one_run(products, reference, tmp_path, shards):
+    """Two shards in two processes give one run's bytes; so do two processes on the same shard."""
     _, snap = reference
-    procs = [subprocess.Popen([sys.executable, "-c", run_script(products, tmp_path, f"{i}/2")], cwd=ROOT,
-                              stdout=subprocess.PIPE, stderr=subprocess.PIPE) for i in range(2)]
-    for p in procs:
-        _, err = p.communicate(timeout=300)
-        assert p.returncode == 0, err.decode()[-2000:]
-    assert snapshot(tmp_path) == snap
-
-
-def test_two_processes_on_the_same_shard_do_not_corrupt_it(products, reference, tmp_path):
-    _, snap = reference
-    procs = [subprocess.Popen([sys.executable, "-c", run_script(products, tmp_path)], cwd=ROOT,
-                              stdout=subprocess.PIPE, stderr=subprocess.PIPE) for _ in range(2)]
+    procs = [subprocess.Popen([sys.executable, "-c", run_script(products, tmp_path, shard)], cwd=ROOT,
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE) for shard in shards]
     for p in procs:
         _, err = p.communicate(timeout=300)
         assert p.returncode == 0, err.decode()[-2000:]
