@@ -8,9 +8,10 @@ camera frame:
 - ``intersection_cm3``: exact volume of hand ∩ object with manifold3d; the hand mesh is open at the
   wrist, so each boundary loop is closed by a fan around its centroid first;
 - ``displacement_mm``: how far the object's centre of mass moves in SIM_SECONDS under gravity
-  (along the image's down direction, camera -Y) with the hand fixed; see :func:`simulate_displacement`,
-  a numpy penalty-contact rigid-body model standing in for ObMan's PyBullet metric (PyBullet is not
-  a dependency); DROP_M means the object fell out of the hand. At most `sim_samples` samples;
+  (along the image's down direction, camera -Y) with the hand fixed, in PyBullet as in ObMan; see
+  :func:`simulate_displacement`; DROP_M means the object fell out of the hand. At most `sim_samples`
+  samples; ``sim_collision`` says whether the object's collision shape is its V-HACD decomposition
+  or (when V-HACD failed) its convex hull;
 - contacts: hand vertices within CONTACT_M of the object (or inside it). The contact map shows how
   often each vertex is in contact; vertices in contact in at least CONTACT_SHARE of the samples are
   ObMan's contact regions.
@@ -21,7 +22,13 @@ no grasp file is reachable (the released ObMan's meta has neither).
 
 from __future__ import annotations
 
+import hashlib
 import json
+import os
+import re
+import sys
+import tempfile
+from contextlib import contextmanager
 from functools import lru_cache
 from pathlib import Path
 
@@ -38,13 +45,12 @@ CONTACT_M = 0.003
 CONTACT_SHARE = 0.08
 GRAVITY = np.array([0.0, -9.81, 0.0])  # camera frame (FORMAT.md): +Y is up, so this is image-down
 DENSITY = 1000.0  # kg/m^3, uniform object
-SIM_SECONDS, SIM_DT = 1.0, 1e-3
-CONTACT_OMEGA_DT = 0.3  # contact stiffness: all contacts together oscillate at 0.3 / SIM_DT rad/s
-CONTACT_ZETA = 0.7  # damping ratio of the contacts
-FRICTION = 0.5  # Coulomb coefficient, regularised below SLIP_SPEED
-SLIP_SPEED = 1e-3  # m/s
+SIM_SECONDS, SIM_DT = 1.0, 1.0 / 240.0  # PyBullet's default step
+FRICTION = 0.4  # Coulomb coefficient when the dataset's recipe has no grasp mu (the recipe's default)
+COLLISION_MARGIN = 1e-4  # m, of both shapes (Bullet: 4 cm for convex hulls, 1 mm for the hand mesh)
+VHACD_RESOLUTION = 100_000  # voxels of V-HACD (its default)
 DROP_M = 0.05  # a simulation stops once the object is this far away and touches nothing: dropped
-SIM_SAMPLES = 500  # simulated samples at most (spread evenly), each takes ~1-3 s
+SIM_SAMPLES = 500  # simulated samples at most (spread evenly)
 G_MATCH = 1e-5  # |G(meta) - G(grasp file)| to identify the grasp
 
 
@@ -164,13 +170,13 @@ class ObjectGeometry:
         import trimesh
 
         verts, faces = load_mesh(path)
+        self.path, self.verts, self.faces = path, verts, faces
         self.distance = SignedSurfaceDistance(verts, faces)
         self.manifold = _manifold(verts, faces)
         props = trimesh.Trimesh(verts, faces, process=False).mass_properties  # unit density
         self.mass = DENSITY * float(props["volume"])
         self.com = np.asarray(props["center_mass"], float)
         self.inertia = DENSITY * np.asarray(props["inertia"], float)  # about the centre of mass
-        self.radius = float(np.linalg.norm(verts - self.com, axis=1).max())
 
     def signed_distance(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Signed distance (m, negative inside) and the outward normal of the closest face."""
@@ -182,76 +188,121 @@ def object_geometry(path: str) -> ObjectGeometry:
     return ObjectGeometry(path)
 
 
-def _rotvec_matrix(w: np.ndarray) -> np.ndarray:
-    angle = float(np.linalg.norm(w))
-    if angle < 1e-12:
-        return np.eye(3)
-    k = w / angle
-    K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
-    return np.eye(3) + np.sin(angle) * K + (1 - np.cos(angle)) * K @ K
+@contextmanager
+def _silenced(fds=(1,)):
+    """File descriptors sent to /dev/null, C stdio buffers included (PyBullet's C code prints its
+    banner on 2 and V-HACD its log on 1)."""
+    import ctypes
+
+    libc = ctypes.CDLL(None)
+    sys.stdout.flush()
+    sys.stderr.flush()
+    libc.fflush(None)
+    saved = [os.dup(fd) for fd in fds]
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    try:
+        for fd in fds:
+            os.dup2(devnull, fd)
+        yield
+    finally:
+        libc.fflush(None)
+        for fd, copy in zip(fds, saved):
+            os.dup2(copy, fd)
+            os.close(copy)
+        os.close(devnull)
+
+
+def _pybullet():
+    """The pybullet module, imported without its banner."""
+    with _silenced((1, 2)):
+        import pybullet
+
+    return pybullet
+
+
+def collision_hulls(path: str, verts: np.ndarray, faces: np.ndarray) -> tuple[Path, str]:
+    """The object's convex decomposition as an OBJ of convex hulls (one ``o`` block each) in the
+    watertight file's frame, and how it was made: ``"vhacd"`` (PyBullet's V-HACD) or ``"convex
+    hull (vhacd failed: ...)"``. Cached in ``<cache>/vhacd/`` under the file content's sha256."""
+    import trimesh
+
+    from obman_gen.models.rig_cache import cache_root
+
+    digest = hashlib.sha256(Path(path).read_bytes()).hexdigest()
+    folder = cache_root() / "vhacd"
+    cached = folder / f"{digest}.obj"
+    if cached.is_file():
+        return cached, cached.read_text().split("\n", 1)[0].removeprefix("# obman-gen collision: ")
+    folder.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory() as tmp:
+        source, result = Path(tmp) / "in.obj", Path(tmp) / "out.obj"
+        source.write_text(trimesh.Trimesh(verts, faces, process=False).export(file_type="obj"))
+        method, body = "vhacd", ""
+        try:
+            with _silenced():
+                _pybullet().vhacd(str(source), str(result), str(Path(tmp) / "log.txt"), resolution=VHACD_RESOLUTION)
+            body = result.read_text() if result.is_file() else ""
+        except Exception as error:  # pybullet.error or OSError: fall back below
+            method = f"convex hull (vhacd failed: {error})"
+        if method == "vhacd" and not re.search(r"^f ", body, re.M):
+            method = "convex hull (vhacd failed: no hull written)"
+        if method != "vhacd":
+            hull = trimesh.Trimesh(verts, faces, process=False).convex_hull
+            body = "o hull\n" + hull.export(file_type="obj")
+        staged = folder / f"{digest}.{os.getpid()}.tmp"
+        staged.write_text(f"# obman-gen collision: {method}\n{body}")
+        staged.replace(cached)  # atomic: concurrent workers write the same content
+    return cached, method
 
 
 def simulate_displacement(geom: ObjectGeometry, hand_points: np.ndarray, gravity: np.ndarray,
-                          seconds: float = SIM_SECONDS, dt: float = SIM_DT) -> float:
-    """Displacement (m) of the object's centre of mass after `seconds` under `gravity`, everything in
-    the object's frame at t = 0, the hand a fixed cloud of vertices; DROP_M when the object has
-    left the hand (farther than DROP_M and touching nothing).
+                          seconds: float = SIM_SECONDS, dt: float = SIM_DT, *, hand_faces: np.ndarray,
+                          friction: float = FRICTION) -> tuple[float, str]:
+    """Displacement (m) of the object's centre of mass after `seconds` under `gravity` with the hand
+    fixed, everything in the object's (watertight file) frame at t = 0, and how the object's
+    collision shape was made (see :func:`collision_hulls`); DROP_M when the object has left the
+    hand (farther than DROP_M and touching nothing).
 
-    A penalty rigid-body model: every hand vertex inside the object pushes it out along the object's
-    outward normal (the closest face's) with (k * depth + c * approach speed) / (vertices inside),
-    plus regularised Coulomb friction (FRICTION) against the sliding velocity. k and c are scaled
-    to the object's mass so that the contacts together ring at CONTACT_OMEGA_DT / dt with damping
-    ratio CONTACT_ZETA (stiff: resting penetration g (dt / CONTACT_OMEGA_DT)^2, ~30 um here, and
-    stable under explicit integration). The object keeps its mass and inertia (uniform DENSITY)
-    and is integrated with semi-implicit Euler. The object moves, so the hand
-    vertices are taken into its moving frame each step; a vertex is measured again only once the
-    object can have moved as far as its last distance (conservative advancement). Vertices farther
-    than 5 cm at the start are ignored (the object would have dropped away before reaching them).
+    The metric of Tzionas et al. 2016, used by ObMan, in PyBullet (headless DIRECT client, one per
+    call): the hand a static concave triangle mesh, the object a dynamic compound of V-HACD convex
+    hulls with the watertight mesh's mass (uniform DENSITY) and principal inertia, Coulomb
+    `friction` (the grasp recipe's mu) between them, stepped at `dt`.
     """
-    d0, _ = geom.signed_distance(hand_points)
-    keep = d0 < 0.05
-    pts = hand_points[keep]
-    clearance = d0[keep]  # lower bound of each vertex's distance outside the object (< 0: inside)
-    R, x = np.eye(3), np.zeros(3)  # object pose: p_world = R (p_obj - com) + com + x
-    v, w = np.zeros(3), np.zeros(3)
-    I_inv_body = np.linalg.inv(geom.inertia)
-    com = geom.com
-    k_total = geom.mass * (CONTACT_OMEGA_DT / dt) ** 2  # explicit integration stays stable
-    c_total = 2.0 * CONTACT_ZETA * geom.mass * CONTACT_OMEGA_DT / dt
-    for _ in range(int(round(seconds / dt))):
-        # vertices with clearance left cannot have entered the object since they were last measured
-        active = clearance <= 0
-        force, torque = geom.mass * gravity, np.zeros(3)
-        d = np.zeros(0)
-        if active.any():
-            p_all = pts[active]
-            d, n_local = geom.signed_distance((p_all - com - x) @ R + com)  # in the object's body frame
-            clearance[active] = d
-        inside = d < 0
-        if inside.any():
-            n = n_local[inside] @ R.T  # world outward normals at the contacts
-            p = p_all[inside]
-            r = p - (com + x)
-            vel = v + np.cross(w, r)  # object velocity at the contact point
-            vn = np.einsum("ij,ij->i", vel, n)
-            # the hand pushes the object along -n (away from the vertex, which is inside)
-            fn = np.maximum(k_total * (-d[inside]) + c_total * vn, 0.0) / len(p)
-            f = -fn[:, None] * n
-            vt = vel - vn[:, None] * n
-            speed = np.linalg.norm(vt, axis=1, keepdims=True)
-            f -= FRICTION * fn[:, None] * vt / np.maximum(speed, SLIP_SPEED)
-            force = force + f.sum(0)
-            torque = np.cross(r, f).sum(0)
-        I_inv = R @ I_inv_body @ R.T
-        v = v + dt * force / geom.mass
-        w = w + dt * (I_inv @ (torque - np.cross(w, (R @ geom.inertia @ R.T) @ w)))
-        x = x + dt * v
-        R = _rotvec_matrix(dt * w) @ R
-        # no object point moved farther than this in the step (translation + rotation about the COM)
-        clearance -= dt * (float(np.linalg.norm(v)) + float(np.linalg.norm(w)) * geom.radius) + 1e-9
-        if not inside.any() and np.linalg.norm(x) > DROP_M:
-            return DROP_M
-    return float(np.linalg.norm(x))
+    from scipy.spatial.transform import Rotation
+
+    p = _pybullet()
+    client = p.connect(p.DIRECT)
+    try:
+        hulls, method = collision_hulls(geom.path, geom.verts, geom.faces)
+        # the body frame: the centre of mass on the principal axes (body = axes^T (file - com))
+        moments, axes = np.linalg.eigh(geom.inertia)
+        if np.linalg.det(axes) < 0:
+            axes[:, 2] *= -1
+        to_body = axes.T
+        kw = {"physicsClientId": client}
+        shape = p.createCollisionShape(p.GEOM_MESH, fileName=str(hulls),
+                                       collisionFramePosition=(-to_body @ geom.com).tolist(),
+                                       collisionFrameOrientation=Rotation.from_matrix(to_body).as_quat().tolist(), **kw)
+        body = p.createMultiBody(baseMass=geom.mass, baseCollisionShapeIndex=shape, **kw)
+        hand_body = (np.asarray(hand_points, float) - geom.com) @ axes
+        hand_shape = p.createCollisionShape(p.GEOM_MESH, vertices=hand_body.tolist(),
+                                            indices=np.asarray(hand_faces, int).ravel().tolist(),
+                                            flags=p.GEOM_FORCE_CONCAVE_TRIMESH, **kw)
+        hand = p.createMultiBody(baseMass=0, baseCollisionShapeIndex=hand_shape, **kw)
+        p.changeDynamics(body, -1, localInertiaDiagonal=moments.tolist(), lateralFriction=friction,
+                         restitution=0.0, collisionMargin=COLLISION_MARGIN, **kw)
+        p.changeDynamics(hand, -1, lateralFriction=1.0, restitution=0.0, collisionMargin=COLLISION_MARGIN,
+                         **kw)  # Bullet combines the two frictions as their product
+        p.setGravity(*(to_body @ gravity).tolist(), **kw)
+        p.setTimeStep(dt, **kw)
+        for _ in range(int(round(seconds / dt))):
+            p.stepSimulation(**kw)
+            x = np.linalg.norm(p.getBasePositionAndOrientation(body, **kw)[0])
+            if x > DROP_M and not p.getContactPoints(bodyA=body, **kw):
+                return DROP_M, method
+        return float(np.linalg.norm(p.getBasePositionAndOrientation(body, **kw)[0])), method
+    finally:
+        p.disconnect(client)
 
 
 # ---------------------------------------------------------------------- grasp files
@@ -284,6 +335,11 @@ def grasp_record(meta: dict, folders: tuple[Path, ...]) -> dict | None:
 
 
 # ---------------------------------------------------------------------- per sample
+def dataset_friction(ds: ObManDataset) -> float:
+    """The friction coefficient of the simulation: the grasp recipe's mu in dataset.json, else FRICTION."""
+    return float((ds.manifest or {}).get("recipe", {}).get("grasp", {}).get("mu", FRICTION))
+
+
 def sample_row(ds: ObManDataset, k: int, context: dict, simulate: bool = True, folders: tuple = ()) -> dict:
     """One sample's figures (scalars; ``contacts`` as packed bits over the hand vertices)."""
     meta = ds.meta(k)
@@ -319,7 +375,9 @@ def sample_row(ds: ObManDataset, k: int, context: dict, simulate: bool = True, f
         if hand_m is not None:
             row["intersection_cm3"] = float((hand_m ^ geom.manifold).volume() * 1e6)
     if simulate:
-        row["displacement_mm"] = 1e3 * simulate_displacement(geom, hand, R.T @ GRAVITY)
+        moved, row["sim_collision"] = simulate_displacement(geom, hand, R.T @ GRAVITY, hand_faces=ds.hand_faces,
+                                                            friction=dataset_friction(ds))
+        row["displacement_mm"] = 1e3 * moved
     return row
 
 
@@ -437,15 +495,17 @@ def compute_stats(root, out_dir, grasps_dir=None, workers: int | None = None, si
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     folders = tuple(grasp_folders(grasps_dir))
-    total = sum(len(ObManDataset(root, s)) for s in dataset_splits(root))
+    splits = dataset_splits(root)
+    total = sum(len(ObManDataset(root, s)) for s in splits)
     every = max(1, int(np.ceil(total / max(sim_samples, 1)))) if simulate else 0
     rows = map_samples(root, partial(_row, simulate_every=every, folders=folders), workers, progress=progress,
                        desc="stats")
     stats: dict = {"samples": len(rows), "grasp_files": [str(f) for f in folders],
                    "settings": {"contact_mm": CONTACT_M * 1e3, "contact_share": CONTACT_SHARE,
                                 "gravity_camera_frame": GRAVITY.tolist(), "density": DENSITY,
-                                "sim_seconds": SIM_SECONDS, "drop_mm": DROP_M * 1e3, "sim_dt": SIM_DT, "contact_omega_dt": CONTACT_OMEGA_DT,
-                                "contact_zeta": CONTACT_ZETA, "friction": FRICTION}}
+                                "sim_seconds": SIM_SECONDS, "drop_mm": DROP_M * 1e3, "sim_dt": SIM_DT,
+                                "simulator": "pybullet", "friction": dataset_friction(ObManDataset(root, splits[0])),
+                                "collision_margin_mm": COLLISION_MARGIN * 1e3}}
     plots = {
         "grasp_epsilon": ("grasp epsilon", "epsilon (L1 wrench space)"),
         "grasp_volume": ("grasp volume", "volume (L1 wrench space)"),
@@ -458,6 +518,8 @@ def compute_stats(root, out_dir, grasps_dir=None, workers: int | None = None, si
     }
     simulated = [r["displacement_mm"] for r in rows if "displacement_mm" in r]
     stats["dropped_share"] = float(np.mean(np.asarray(simulated) >= DROP_M * 1e3)) if simulated else None
+    shapes = [r["sim_collision"] for r in rows if "sim_collision" in r]
+    stats["sim_collision"] = {m: shapes.count(m) for m in sorted(set(shapes))}
     for key, (title, xlabel) in plots.items():
         values = [r[key] for r in rows if key in r]
         stats[key] = _summary(values)
