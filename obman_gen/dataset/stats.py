@@ -266,7 +266,10 @@ def simulate_displacement(geom: ObjectGeometry, hand_points: np.ndarray, gravity
     The metric of Tzionas et al. 2016, used by ObMan, in PyBullet (headless DIRECT client, one per
     call): the hand a static concave triangle mesh, the object a dynamic compound of V-HACD convex
     hulls with the watertight mesh's mass (uniform DENSITY) and principal inertia, Coulomb
-    `friction` (the grasp recipe's mu) between them, stepped at `dt`.
+    `friction` (the grasp recipe's mu) between them, stepped at `dt`. Bullet's contacts are rigid:
+    a grasp holds by friction against the normal impulses of its penetration recovery, so whether
+    it holds depends on how far the hand presses in (a 4 cm cube squeezed 0.5 mm from two sides is
+    held at mu 1 and slides 1-2 cm at mu 0.4); grasps that only touch the surface mostly drop.
     """
     from scipy.spatial.transform import Rotation
 
