@@ -1,8 +1,9 @@
 """The stage products a render needs, built when missing and cached on disk keyed by their inputs.
 
 Objects live in ``<cache>/objects/<key>/`` and grasps in ``<cache>/grasps/<key>/``, where a key is
-a hash of exactly the recipe keys (and code version) the stage depends on; so a variant that shares
-its objects with an earlier run reuses them, and changing a grasp key rebuilds only the grasps.
+a hash of exactly the recipe keys and the source files the stage depends on; so a variant that shares its
+objects with an earlier run reuses them, changing a grasp key rebuilds only the grasps, and a change
+to the grasp search's code never serves grasps made by the old code.
 ``<cache>`` is ``$OBMAN_GEN_CACHE`` or ``~/.cache/obman-gen``.
 """
 
@@ -30,6 +31,23 @@ class Products:
     hand_info: dict
 
 
+_ROOT = Path(__file__).resolve().parents[2]
+# The code each stage's products depend on: a change to any of these files gives a new cache folder.
+OBJECTS_CODE = ("obman_gen/objects",)
+GRASPS_CODE = OBJECTS_CODE + ("grasping", "obman_gen/grasps.py", "obman_gen/reference_grasps.py",
+                              "obman_gen/models/hand.py", "obman_gen/models/kinematics.py")
+
+
+def code_digest(paths: tuple[str, ...]) -> str:
+    """SHA-256 over the Python sources under ``paths`` (relative to the project), in sorted order."""
+    h = hashlib.sha256()
+    for rel in paths:
+        target = _ROOT / rel
+        for f in sorted(target.rglob("*.py")) if target.is_dir() else [target]:
+            h.update(str(f.relative_to(_ROOT)).encode() + b"\0" + f.read_bytes())
+    return h.hexdigest()
+
+
 def _key(*parts) -> str:
     text = json.dumps([__version__, *parts], sort_keys=True, default=str)
     return hashlib.sha256(text.encode()).hexdigest()[:16]
@@ -41,14 +59,14 @@ def _objects_inputs(recipe: Recipe) -> dict:
 
 
 def objects_dir(recipe: Recipe) -> Path:
-    return cache_root() / "objects" / _key(_objects_inputs(recipe), recipe.dataset.seed)
+    return cache_root() / "objects" / _key(_objects_inputs(recipe), recipe.dataset.seed, code_digest(OBJECTS_CODE))
 
 
 def grasps_dir(recipe: Recipe) -> Path:
     ref = recipe.grasp.reference_path
     ref_digest = hashlib.sha256(Path(ref).read_bytes()).hexdigest() if ref else ""
-    return cache_root() / "grasps" / _key(_objects_inputs(recipe), recipe.dataset.seed,
-                                          dataclasses.asdict(recipe.grasp), dataclasses.asdict(recipe.hand), ref_digest)
+    return cache_root() / "grasps" / _key(_objects_inputs(recipe), recipe.dataset.seed, dataclasses.asdict(recipe.grasp),
+                                          dataclasses.asdict(recipe.hand), ref_digest, code_digest(GRASPS_CODE))
 
 
 def versions() -> dict:
