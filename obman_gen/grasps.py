@@ -106,26 +106,64 @@ def grasp_one(entry: dict, hand: RigidHand, pca, params: SearchParams, seed: int
     return {**summary, "cached": False}
 
 
+_WORKER_HAND: tuple | None = None  # (RigidHand, pca) of a grasp worker process
+
+
+def _init_worker(hand_model, side) -> None:
+    global _WORKER_HAND
+    _WORKER_HAND = rigid_hand_of(hand_model, side)
+
+
+def _grasp_task(entry: dict, params: SearchParams, seed: int, out_dir: Path, catalog_dir, object_scale: float):
+    """One object in a worker process: (row, None) or (None, error message)."""
+    hand, pca = _WORKER_HAND
+    try:
+        return grasp_one(entry, hand, pca, params, seed, out_dir, catalog_dir, object_scale), None
+    except Exception as exc:  # one bad object never stops the batch; its error is recorded
+        return None, f"{type(exc).__name__}: {exc}"
+
+
+def _search_all(entries, hand_model, side, params, seed, out_dir, catalog_dir, object_scale, workers):
+    """Each entry's (row, error), in order, from ``workers`` processes or this one."""
+    from concurrent.futures import ProcessPoolExecutor
+    from multiprocessing import get_context
+
+    if workers > 1 and len(entries) > 1:
+        with ProcessPoolExecutor(max_workers=min(workers, len(entries)), mp_context=get_context("spawn"),
+                                 initializer=_init_worker, initargs=(hand_model, side)) as pool:
+            futures = [pool.submit(_grasp_task, e, params, seed, out_dir, catalog_dir, object_scale) for e in entries]
+            for future in futures:
+                yield future.result()
+    else:
+        _init_worker(hand_model, side)
+        for e in entries:
+            yield _grasp_task(e, params, seed, out_dir, catalog_dir, object_scale)
+
+
 def build_grasps(catalog_entries, hand_model, cfg, seed: int, out_dir, progress: bool = True,
-                 catalog_dir=None, object_scale: float = 1.0) -> dict:
+                 catalog_dir=None, object_scale: float = 1.0, workers: int = 1) -> dict:
     """Grasp files for every ``status == 'ok'`` catalog entry; returns a summary with per-object rows
     and the errors (object id -> message). ``cfg`` is the recipe's GraspConfig (fields by name);
     ``object_scale`` (the recipe's objects.scale) is written as ``object_scale`` unless an entry has
-    its own ``scale``. Bump STAGE_VERSION when a code change alters the grasps (it keys the cache)."""
+    its own ``scale``. ``workers`` > 1 searches that many objects at once in worker processes (each
+    object's search has its own seed, so the grasps do not depend on it). Bump STAGE_VERSION when a
+    code change alters the grasps (it keys the per-object cache)."""
     from tqdm import tqdm
 
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     params = SearchParams.from_config(cfg)
-    hand, pca = rigid_hand_of(hand_model, getattr(cfg, "side", None))
+    side = getattr(cfg, "side", None)
     entries = [e for e in catalog_entries if e.get("status", "ok") == "ok"]
+    catalog_dir = Path(catalog_dir) if catalog_dir else None
     rows, errors = [], {}
-    for entry in tqdm(entries, desc="grasps", unit="object", disable=not progress):
-        try:
-            rows.append(grasp_one(entry, hand, pca, params, seed, out_dir,
-                                  Path(catalog_dir) if catalog_dir else None, object_scale))
-        except Exception as exc:  # one bad object never stops the batch; its error is recorded
-            errors[str(entry.get("id"))] = f"{type(exc).__name__}: {exc}"
+    results = _search_all(entries, hand_model, side, params, seed, out_dir, catalog_dir, object_scale, workers)
+    for entry, (row, error) in tqdm(zip(entries, results), total=len(entries), desc="grasps", unit="object",
+                                    disable=not progress):
+        if error is None:
+            rows.append(row)
+        else:
+            errors[str(entry.get("id"))] = error
     write_json_atomic(out_dir / "grasp_errors.json", errors)
     done = [r for r in rows if r["kept"] >= params.keep]
     summary = {"objects": len(entries), "with_all_grasps": len(done), "cached": sum(r["cached"] for r in rows),

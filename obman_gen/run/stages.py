@@ -65,7 +65,8 @@ def objects_dir(recipe: Recipe) -> Path:
 def grasps_dir(recipe: Recipe) -> Path:
     ref = recipe.grasp.reference_path
     ref_digest = hashlib.sha256(Path(ref).read_bytes()).hexdigest() if ref else ""
-    return cache_root() / "grasps" / _key(_objects_inputs(recipe), recipe.dataset.seed, dataclasses.asdict(recipe.grasp),
+    grasp_inputs = {k: v for k, v in dataclasses.asdict(recipe.grasp).items() if k != "workers"}
+    return cache_root() / "grasps" / _key(_objects_inputs(recipe), recipe.dataset.seed, grasp_inputs,
                                           dataclasses.asdict(recipe.hand), ref_digest, code_digest(GRASPS_CODE))
 
 
@@ -102,7 +103,8 @@ def build_grasp_files(recipe: Recipe, catalog_dir: Path, entries: list[dict], ou
 
         return folder, build_reference_grasps(entries, hand, recipe.grasp, recipe.dataset.seed, folder,
                                               catalog_dir=catalog_dir, progress=progress)
-    summary = build_grasps(entries, hand, recipe.grasp, recipe.dataset.seed, folder, progress=progress,
+    workers = recipe.grasp.workers or os.cpu_count() or 1
+    summary = build_grasps(entries, hand, recipe.grasp, recipe.dataset.seed, folder, progress=progress, workers=workers,
                            catalog_dir=catalog_dir)
     return folder, summary
 
