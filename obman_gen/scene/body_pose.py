@@ -175,11 +175,14 @@ class BodyPoser:
         T = np.asarray(spec.body.to_camera)
         return out.verts @ T[:3, :3].T + T[:3, 3]
 
-    def render_mesh(self, spec: SceneSpec, verts: np.ndarray):
+    def render_mesh(self, spec: SceneSpec, verts: np.ndarray, textured: tuple | None = None):
+        """The body as rendered; ``textured`` = (texture, face-corner UVs) replaces the built-in textures."""
         from obman_gen.render.scene import RenderMesh
         from obman_gen.scene.textures import body_texture
 
-        uv = self.model.uv[self.model.uv_faces] if self.model.uv is not None else None
-        tex, face_uv = body_texture(spec.appearance, spec.seed, self.face_labels, uv)
+        if textured is None:
+            uv = self.model.uv[self.model.uv_faces] if self.model.uv is not None else None
+            textured = body_texture(spec.appearance, spec.seed, self.face_labels, uv)
+        tex, face_uv = textured
         return RenderMesh(name="body", role="body", verts=verts, faces=self.model.faces, uv=face_uv,
                           texture=tex, face_labels=self.face_labels)
