@@ -138,11 +138,16 @@ class LightingConfig:
 
 @dataclass(frozen=True)
 class TexturesConfig:
-    body: str = key("builtin", "Body and hand textures: built-in skin tones and clothing, or SURREAL-style "
-                               "texture folders (surreal: not implemented yet, refused with an error).",
-                    choices=("builtin", "surreal"))
-    body_dir: str = key("", "SURREAL-style body texture folder (body = surreal).", path=True)
-    hand_dir: str = key("", "Hand texture folder matched to body textures (body = surreal).", path=True)
+    body: str = key("builtin", "Body and hand textures: built-in skin tones and clothing on the body's UVs, "
+                               "or SURREAL-style textures in SMPL's UV layout (needs body.source = smplh, "
+                               "textures.body_dir and textures.uv_path).", choices=("builtin", "surreal"))
+    body_dir: str = key("", "SURREAL's smpl_data folder (textures/{female,male}_{train,test}.txt and the "
+                            "images they list), or a plain folder of body textures (body = surreal).", path=True)
+    hand_dir: str = key("", "Optional folder of hand textures in the same UV layout, black outside the hands: "
+                            "each body texture gets one of the 3 nearest to its face colour in HSV, shifted "
+                            "to it (ObMan's matching; body = surreal).", path=True)
+    uv_path: str = key("", "SMPL UV layout (body = surreal): an OBJ with vt and f v/vt lines over the "
+                           "body's vertices, or an npz of vt (T, 2) and ft (F, 3).", path=True)
     objects: str = key("model", "Object textures: the model's own UV textures, or an image of the built-in "
                                 "pool (scikit-image photos split by name, procedural images) through the "
                                 "model's UVs.", choices=("model", "pool"))
@@ -410,12 +415,15 @@ def _check_consistency(r: Recipe) -> None:
     required = [("objects.source", "shapenet", "objects.shapenet_root"), ("hand.source", "mano", "hand.mano_dir"),
                 ("body.source", "smplh", "body.smplh_path"), ("grasp.source", "reference", "grasp.reference_path"),
                 ("pose.source", "motion", "pose.motion_path"), ("background.source", "folder", "background.folder"),
-                ("textures.body", "surreal", "textures.body_dir")]
+                ("textures.body", "surreal", "textures.body_dir"), ("textures.body", "surreal", "textures.uv_path")]
     for sel, value, needed in required:
         s, k = sel.split(".")
         ns, nk = needed.split(".")
         if getattr(getattr(r, s), k) == value and not getattr(getattr(r, ns), nk):
             raise RecipeError(f"{f}: key '{sel}' = \"{value}\" needs '{needed}'; set it to an existing path")
+    if r.textures.body == "surreal" and r.body.source != "smplh":
+        raise RecipeError(f"{f}: key 'textures.body' = \"surreal\" needs 'body.source' = \"smplh\" (SURREAL "
+                          f"textures are drawn in SMPL's UV layout), not \"{r.body.source}\"")
     if not r.objects.categories and not r.objects.primitives:
         raise RecipeError(f"{f}: keys 'objects.categories' and 'objects.primitives' are both empty; "
                           "name at least one object kind")

@@ -134,11 +134,17 @@ def test_spec_is_plain_json(body_sampler):
     assert json.loads(json.dumps(d)) == d
 
 
-def test_object_texture_pool_and_refused_surreal(products):
-    from obman_gen.errors import ObmanError
-
+def test_object_texture_pool(products):
     s = SceneSampler(load_recipe("smoke", {"textures.objects": "pool"}), products)
     kinds = {s.draw("train", i)[0].object.texture["kind"] for i in range(20)}
     assert kinds <= {"image", "procedural"} and len(kinds) == 2
-    with pytest.raises(ObmanError, match="not implemented yet"):
-        SceneSampler(load_recipe("smoke", {"textures.body": "surreal", "textures.body_dir": str(ROOT)}), products)
+
+
+def test_surreal_textures_need_the_smplh_body_and_a_uv_layout():
+    from obman_gen.errors import RecipeError
+
+    surreal = {"textures.body": "surreal", "textures.body_dir": str(ROOT)}
+    with pytest.raises(RecipeError, match="'textures.body' = \"surreal\" needs 'textures.uv_path'"):
+        load_recipe("smoke", surreal)
+    with pytest.raises(RecipeError, match="needs 'body.source' = \"smplh\""):
+        load_recipe("smoke", {**surreal, "textures.uv_path": str(ROOT / "README.md")})

@@ -42,12 +42,12 @@ def folder_split(files: list[Path], split: str) -> list[Path]:
     return [f for i, f in enumerate(sorted(files)) if i % 20 in slots]
 
 
-def list_images(folder: str | Path) -> list[Path]:
+def list_images(folder: str | Path, key: str = "background.folder") -> list[Path]:
     root = Path(folder)
     files = [p for p in root.rglob("*") if p.suffix.lower() in IMAGE_SUFFIXES]
     if not files:
         raise ObmanError(f"{root}: no images ({', '.join(sorted(IMAGE_SUFFIXES))}) found; "
-                         "point background.folder at a folder of images")
+                         f"point key '{key}' at a folder of images")
     return files
 
 

@@ -62,7 +62,8 @@ def sample_meta(spec: SceneSpec, posed, hand: HandModel, K: np.ndarray) -> dict:
         "body_pose_source": spec.body.pose_source,
         "z": float(spec.camera.z),
         "bg_path": _background_name(spec.appearance.background),
-        "body_tex": f"{spec.appearance.body_texture}:skin={','.join(f'{c:.4f}' for c in spec.appearance.skin_tone)}",
+        "body_tex": _body_texture_name(spec.appearance),
+        "hand_tex": _hand_texture_name(spec.appearance),
         "sh_coeffs": np.asarray(spec.lighting.sh_coeffs, np.float32),
         "lighting_mode": spec.lighting.mode,
         "seed": int(spec.seed),
@@ -84,3 +85,17 @@ def sample_meta(spec: SceneSpec, posed, hand: HandModel, K: np.ndarray) -> dict:
             "obj_watertight_path": o.watertight_path,
         })
     return meta
+
+
+def _body_texture_name(a) -> str:
+    """The body texture file (SURREAL), or the built-in texture with its skin tone."""
+    if a.body_texture != "builtin":
+        return a.body_texture
+    return f"builtin:skin={','.join(f'{c:.4f}' for c in a.skin_tone)}"
+
+
+def _hand_texture_name(a) -> str:
+    """The hand texture pasted over the body texture, with its HSV shift ('' when none)."""
+    if a.hand_texture in ("", "builtin"):
+        return a.hand_texture
+    return f"{a.hand_texture}:hsv_shift={','.join(f'{c:.4f}' for c in a.hand_hsv_shift)}"

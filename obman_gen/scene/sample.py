@@ -75,15 +75,19 @@ class SceneSampler:
 
     def __init__(self, recipe: Recipe, products):
         self.recipe = recipe
-        if recipe.textures.body == "surreal":
-            raise ObmanError(f"{recipe.source}: key 'textures.body' = \"surreal\" (SURREAL body textures with "
-                             "ObMan's HSV hand matching) is not implemented yet; use \"builtin\"")
         self.hand = load_hand(recipe.hand.source, recipe.hand.side, recipe.hand.mano_dir or None)
         self.body = None
         if recipe.body.source != "none":
             from obman_gen.scene.body_pose import BodyPoser
 
             self.body = BodyPoser(recipe, self.hand)
+        self.surreal = None
+        if recipe.textures.body == "surreal":
+            from obman_gen.scene.surreal import SurrealTextures
+
+            t, model = recipe.textures, self.body.model
+            self.surreal = SurrealTextures(t.body_dir, t.hand_dir, t.uv_path, model.faces, self.body.face_labels,
+                                           model.mesh.template)
         self.objects = _objects_with_grasps(products)
         self.K = intrinsics(recipe.image.width, recipe.image.height, recipe.camera.focal_px)
 
@@ -137,6 +141,8 @@ class SceneSampler:
         bg = appearance.sample_background(rng, split, r.background.source, r.background.folder, r.background.color)
         obj_texture = ("model" if r.textures.objects == "model"
                        else appearance.sample_background(rng, split, "builtin", "", (1.0, 1.0, 1.0)))
+        body_tex, hand_tex, hand_shift = ("builtin", "builtin", [0.0, 0.0, 0.0]) if self.surreal is None else \
+            self.surreal.draw(rng, split)
         obj = ObjectSpec(id=entry["id"], class_id=entry["class_id"], raw_path=entry["raw_path"],
                          watertight_path=entry["watertight_path"], scale=float(entry["scale"]),
                          texture=obj_texture, object_to_camera=(obj_to_cam @ scale).tolist())
@@ -156,7 +162,8 @@ class SceneSampler:
                               fy=float(self.K[1, 1]), cx=float(self.K[0, 2]), cy=float(self.K[1, 2]), z=z),
             lighting=lighting,
             appearance=AppearanceSpec(skin_tone=tone.tolist(), clothing=clothing.tolist(),
-                                      body_texture="builtin", hand_texture="builtin", background=bg),
+                                      body_texture=body_tex, hand_texture=hand_tex, background=bg,
+                                      hand_hsv_shift=hand_shift),
         )
 
     def precheck(self, spec: SceneSpec) -> str:
@@ -196,7 +203,10 @@ class SceneSampler:
 
         meshes = []
         if self.body is not None:
-            meshes.append(self.body.render_mesh(spec, posed.body_verts))
+            a = spec.appearance
+            textured = None if self.surreal is None else \
+                self.surreal.textured(a.body_texture, a.hand_texture, a.hand_hsv_shift)
+            meshes.append(self.body.render_mesh(spec, posed.body_verts, textured))
         else:
             tex, uv = hand_texture(self.hand, spec.appearance, spec.seed)
             labels = face_labels(self.hand.part_labels, self.hand.faces)

@@ -87,9 +87,10 @@ class LightingSpec:
 class AppearanceSpec:
     skin_tone: list[float]  # linear RGB of body and hand skin
     clothing: list[list[float]]  # colours of the garments
-    body_texture: str  # a texture file, or "builtin:<tone index>"
-    hand_texture: str
+    body_texture: str  # "builtin", or a SURREAL-style texture file
+    hand_texture: str  # "builtin", a hand texture file pasted over the body texture, or ""
     background: dict[str, Any]  # {"kind": "image"|"procedural"|"color", ...}
+    hand_hsv_shift: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])  # of the hand texture
 
 
 @dataclass(frozen=True)
