@@ -97,6 +97,18 @@ def models_export() -> None:
         click.echo(f"{name}: {path}")
 
 
+@models.command("uv-layout")
+@click.argument("fbx", type=click.Path(path_type=Path))
+@click.argument("out", type=click.Path(path_type=Path))
+def models_uv_layout(fbx: Path, out: Path) -> None:
+    """Write the UV layout of the body mesh in FBX (SURREAL's basicModel_f_lbs_10_207_0_v1.0.2.fbx) to the
+    npz OUT, for textures.uv_path."""
+    from obman_gen.render.fbx_uv import export_uv_layout
+
+    sizes = export_uv_layout(fbx, out)
+    click.echo(f"{out}: {sizes['vertices']} vertices, {sizes['triangles']} triangles, {sizes['uvs']} UV corners")
+
+
 @main.group()
 def objects() -> None:
     """Object meshes: the processed, watertight catalog."""

@@ -160,3 +160,40 @@ def test_without_hand_textures_the_body_texture_is_used_as_is(tmp_path):
     assert hand == "" and shift == [0.0, 0.0, 0.0]
     image, _ = surreal.textured(body, hand, shift)
     assert np.array_equal(image, np.asarray(Image.open(body).convert("RGB")))
+
+
+@pytest.mark.slow
+def test_uv_layout_from_an_fbx_file(tmp_path):
+    """An FBX written by Blender from a mesh with known UVs gives back the same face-corner UVs."""
+    import subprocess
+    import sys
+
+    script = tmp_path / "make.py"
+    script.write_text(f"""
+import bpy, numpy as np
+bpy.ops.wm.read_factory_settings(use_empty=True)
+rng = np.random.default_rng(4)
+verts = rng.random((30, 3)).tolist()
+faces = [tuple(int(x) for x in rng.choice(30, 3, replace=False)) for _ in range(40)]
+mesh = bpy.data.meshes.new("body")
+mesh.from_pydata(verts, [], faces)
+uv = mesh.uv_layers.new(name="UVMap")
+corners = rng.random((len(mesh.loops), 2))
+uv.data.foreach_set("uv", corners.ravel())
+bpy.context.collection.objects.link(bpy.data.objects.new("body", mesh))
+bpy.ops.export_scene.fbx(filepath={str(tmp_path / 'body.fbx')!r})
+np.savez({str(tmp_path / 'truth.npz')!r}, faces=np.array([list(p.vertices) for p in mesh.polygons]),
+         uv=corners.reshape(-1, 3, 2))
+""")
+    subprocess.run([sys.executable, str(script)], check=True, capture_output=True)
+    from click.testing import CliRunner
+
+    from obman_gen.cli import main
+
+    result = CliRunner().invoke(main, ["models", "uv-layout", str(tmp_path / "body.fbx"), str(tmp_path / "uv.npz")])
+    assert result.exit_code == 0, result.output
+    assert "30 vertices, 40 triangles" in result.output
+    truth = np.load(tmp_path / "truth.npz")
+    assert np.allclose(read_uv_layout(tmp_path / "uv.npz", truth["faces"]), truth["uv"], atol=1e-6)
+    bad = CliRunner().invoke(main, ["models", "uv-layout", str(tmp_path / "missing.fbx"), str(tmp_path / "x.npz")])
+    assert bad.exit_code == 2 and "missing.fbx: no such FBX file" in bad.output
