@@ -9,7 +9,7 @@ import pytest
 from PIL import Image
 
 from obman_gen.dataset import writer
-from obman_gen.dataset.writer import remove_stale_tmp_dirs, write_sample
+from obman_gen.dataset.writer import write_sample
 from obman_gen.render.scene import PassImages, RenderResult
 
 H, W = 24, 32
@@ -133,9 +133,3 @@ def test_bad_meta_is_refused(tmp_path):
         write_sample(tmp_path / "t", 0, result, {"depth_min": 1.0})
     assert not (tmp_path / "t" / "meta").exists()
 
-
-def test_stale_tmp_dirs_removed(tmp_path):
-    (tmp_path / ".tmp-00000001-abc").mkdir()
-    (tmp_path / "rgb").mkdir()
-    assert remove_stale_tmp_dirs(tmp_path) == 1
-    assert [p.name for p in tmp_path.iterdir()] == ["rgb"]

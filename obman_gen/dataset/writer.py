@@ -2,7 +2,9 @@
 
 All files of a sample are first written into a hidden temporary directory inside the split folder,
 then renamed into place one by one, the meta pickle last: a sample exists only once its meta exists,
-and an interrupted write leaves at most a hidden `.tmp-*` directory and images without a meta.
+and an interrupted write leaves at most a hidden `.tmp-*` directory and images without a meta. The
+directory is named after its owner process, so a later run removes it once that process is dead
+(staging.py).
 """
 from __future__ import annotations
 
@@ -11,13 +13,13 @@ import os
 import pickle
 import shutil
 import tempfile
-import uuid
 from pathlib import Path
 
 import numpy as np
 import OpenEXR
 from PIL import Image
 
+from obman_gen.dataset.staging import staging_name
 from obman_gen.render.keep import object_visibility_ratio
 from obman_gen.render.scene import PASSES, RenderResult
 
@@ -25,7 +27,6 @@ JPEG_FOLDERS = {"full": "rgb", "hand": "rgb_hand", "obj": "rgb_obj"}
 DEPTH_KEY_PREFIX = {"full": "", "hand": "hand_", "obj": "obj_"}
 WRITER_KEYS = tuple(f"{p}depth_{m}" for p in DEPTH_KEY_PREFIX.values() for m in ("min", "max")) + (
     "obj_visibility_ratio",)
-TMP_PREFIX = ".tmp-"
 META_TYPES = (str, bytes, int, float, bool, type(None), np.generic)
 
 
@@ -119,7 +120,7 @@ def publish_sample(split_dir, sample_id: int, files: dict) -> Path:
     split_dir = Path(split_dir)
     final = sample_paths(split_dir, sample_id)
     split_dir.mkdir(parents=True, exist_ok=True)
-    tmp = split_dir / f"{TMP_PREFIX}{sample_id:08d}-{uuid.uuid4().hex}"
+    tmp = split_dir / staging_name(sample_id)
     tmp.mkdir()
     try:
         staged = {kind: tmp / f"{kind}{path.suffix}" for kind, path in final.items()}
@@ -137,11 +138,3 @@ def write_sample(split_dir, sample_id: int, result: RenderResult, meta: dict, jp
     """Encode and publish one sample under `split_dir` (e.g. <out>/train); returns the meta path."""
     return publish_sample(split_dir, sample_id, encode_sample(result, meta, jpeg_quality))
 
-
-def remove_stale_tmp_dirs(split_dir) -> int:
-    """Delete temporary directories left by interrupted writes; returns how many were removed.
-    Call only when no other process writes into `split_dir`."""
-    stale = [p for p in Path(split_dir).glob(TMP_PREFIX + "*") if p.is_dir()]
-    for path in stale:
-        shutil.rmtree(path, ignore_errors=True)
-    return len(stale)

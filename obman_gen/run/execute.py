@@ -20,6 +20,7 @@ from pathlib import Path
 from tqdm import tqdm
 
 from obman_gen import __version__
+from obman_gen.dataset.staging import remove_stale_tmp_dirs
 from obman_gen.errors import ObmanError
 from obman_gen.recipe import Recipe
 from obman_gen.run.shards import chunks, shard_indices
@@ -47,6 +48,7 @@ class Summary:
     rejected: collections.Counter = field(default_factory=collections.Counter)
     failed: collections.Counter = field(default_factory=collections.Counter)
     seconds: float = 0.0
+    stale_removed: int = 0
 
     def add(self, outcome: dict) -> None:
         status = outcome["status"]
@@ -63,7 +65,8 @@ class Summary:
 
         return (f"written {self.written}, skipped {self.skipped} (already done), "
                 f"rejected {sum(self.rejected.values())}{by(self.rejected)}, "
-                f"failed {sum(self.failed.values())}{by(self.failed)}, {self.seconds:.1f} s")
+                f"failed {sum(self.failed.values())}{by(self.failed)}, {self.seconds:.1f} s"
+                + (f"; removed {self.stale_removed} staging folders of dead runs" if self.stale_removed else ""))
 
 
 def todo(recipe: Recipe, out: Path, splits: list[str], shard: int, num_shards: int) -> tuple[list, int]:
@@ -129,7 +132,7 @@ def render_dataset(recipe: Recipe, out: Path, splits: list[str] | None = None, s
     products = products or build_stages(recipe, progress=progress)
     write_manifest(recipe, out, products)
     items, done = todo(recipe, out, splits, shard, num_shards)
-    summary = Summary(skipped=done)
+    summary = Summary(skipped=done, stale_removed=sum(remove_stale_tmp_dirs(out / s) for s in splits))
     bar = tqdm(total=len(items), desc=f"render {recipe.dataset.name} shard {shard}/{num_shards}", unit="sample",
                disable=not progress, dynamic_ncols=True)
     work = chunks(items, CHUNK_SIZE)

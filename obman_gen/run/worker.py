@@ -2,7 +2,8 @@
 
 A worker keeps its models, stage products and Blender child process across chunks (they are
 cached per process, keyed by the recipe fingerprint). The Blender process is restarted every
-``render.recycle_every`` samples, to keep resident memory flat, and when it dies.
+``render.recycle_every`` samples, to keep resident memory flat, and when it dies. Before its first
+sample of a split folder, a worker removes the staging folders that dead processes left there.
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ from obman_gen.run.stages import Products
 from obman_gen.run.store import record_rejection
 
 _CONTEXTS: dict[str, "WorkerContext"] = {}
+_CLEANED: set[str] = set()
 
 
 class WorkerContext:
@@ -85,9 +87,22 @@ def context(recipe: Recipe, products: Products) -> WorkerContext:
     return _CONTEXTS[key]
 
 
+def clean_split_once(split_dir: Path) -> int:
+    """Remove the staging folders of dead writers from ``split_dir``, once per process; returns how many."""
+    from obman_gen.dataset.staging import remove_stale_tmp_dirs
+
+    key = str(Path(split_dir).resolve())
+    if key in _CLEANED:
+        return 0
+    _CLEANED.add(key)
+    return remove_stale_tmp_dirs(split_dir)
+
+
 def run_chunk(recipe: Recipe, products: Products, out: str, chunk: list[tuple[str, int]]) -> list[dict]:
     """Make every sample of ``chunk``; one failing sample is reported and the others go on."""
     ctx = context(recipe, products)
+    for split in dict.fromkeys(split for split, _ in chunk):
+        clean_split_once(Path(out) / split)
     outcomes = []
     for split, index in chunk:
         try:
