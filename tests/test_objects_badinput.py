@@ -1,4 +1,5 @@
-"""Bad input: each broken model gets a clear rejected entry, and the batch goes on."""
+"""Bad input: each broken model gets a clear rejected entry, and the batch goes on; a model whose
+texture images are missing is kept with one warning and drawn in its material colours."""
 
 import dataclasses
 
@@ -9,7 +10,9 @@ from PIL import Image
 from obman_gen.objects import build_catalog
 from obman_gen.objects import catalog as catalog_module
 
-from test_objects_catalog import CUBE_OBJ, Cfg, write_model
+from obman_gen.objects.catalog import summary_line
+from obman_gen.scene.object_mesh import load_textured_parts
+from test_objects_catalog import CUBE_OBJ, MTL, Cfg, write_model
 
 BOTTLE = "02876657"
 
@@ -50,9 +53,29 @@ CASES = {
                     ["model_normalized.mtl", "missing"]),
     "no_mtllib": (lambda root, m: write_model(root, BOTTLE, m, obj_text=CUBE_OBJ.replace("mtllib model_normalized.mtl\n", "")),
                   "missing_mtl", ["mtllib"]),
-    "no_texture": (lambda root, m: write_model(root, BOTTLE, m, texture=False), "missing_texture",
-                   ["texture0.png", "missing"]),
     "no_obj": (lambda root, m: (root / BOTTLE / m / "models").mkdir(parents=True), "missing_file", ["not found"]),
+}
+
+
+TWO_MATERIALS_OBJ = CUBE_OBJ.replace("f 3/1 4/2 8/3 7/4", "usemtl lid\nf 3/1 4/2 8/3 7/4")
+TWO_MATERIALS_MTL = MTL + "newmtl lid\nKd 0.1 0.3 0.9\nmap_Kd ../images/lid.jpg\n"
+UNUSED_MATERIAL_MTL = MTL + "newmtl spare\nKd 0 0 0\nmap_Kd ../images/spare.jpg\n"
+
+
+def _texture_bytes(root, model, data: bytes):
+    path = write_model(root, BOTTLE, model, texture=False)
+    (root / BOTTLE / model / "images" / "texture0.png").write_bytes(data)
+    return path
+
+
+# model id -> how to write it: each is usable, only some texture images cannot be used
+TEXTURE_CASES = {
+    "no_texture": lambda root, m: write_model(root, BOTTLE, m, texture=False),
+    "empty_texture": lambda root, m: _texture_bytes(root, m, b""),
+    "corrupt_texture": lambda root, m: _texture_bytes(root, m, b"\x89PNG\r\n\x1a\n but then no image"),
+    "one_of_two_missing": lambda root, m: write_model(root, BOTTLE, m, obj_text=TWO_MATERIALS_OBJ,
+                                                      mtl=TWO_MATERIALS_MTL),
+    "unused_missing": lambda root, m: write_model(root, BOTTLE, m, mtl=UNUSED_MATERIAL_MTL),
 }
 
 
@@ -70,6 +93,8 @@ def bad_catalog(tmp_path_factory):
     write_model(root, BOTTLE, "good")
     for model, (make, _, _) in CASES.items():
         make(root, model)
+    for model, make in TEXTURE_CASES.items():
+        make(root, model)
     entries = build_catalog(Cfg(shapenet_root=str(root), categories=("bottle",)), 0, root.parent / "bad_out",
                             progress=False)
     return root, {e.id: e for e in entries}
@@ -77,8 +102,8 @@ def bad_catalog(tmp_path_factory):
 
 def test_good_model_survives_the_bad_ones(bad_catalog):
     _, entries = bad_catalog
-    assert entries["good"].status == "ok"
-    assert len(entries) == len(CASES) + 1
+    assert entries["good"].status == "ok" and entries["good"].warning == ""
+    assert len(entries) == len(CASES) + len(TEXTURE_CASES) + 1
 
 
 @pytest.mark.parametrize("model", list(CASES))
@@ -138,3 +163,45 @@ def test_missing_category_folder_is_a_clear_error(tmp_path):
     with pytest.raises(Exception, match="no folder for category 'bottle'"):
         build_catalog(Cfg(shapenet_root=str(tmp_path / "sn"), categories=("bottle",)), 0, tmp_path / "out",
                       progress=False)
+
+
+@pytest.mark.parametrize("model,problem", [("no_texture", "is missing"), ("empty_texture", "is empty"),
+                                           ("corrupt_texture", "not a readable image")])
+def test_missing_texture_keeps_the_model_with_one_warning(bad_catalog, model, problem):
+    root, entries = bad_catalog
+    entry = entries[model]
+    assert entry.status == "ok" and entry.error == "" and entry.watertight_path
+    assert entry.volume_cm3 == pytest.approx(entries["good"].volume_cm3)
+    assert entry.warning_kind == "missing_texture" and entry.textures == []
+    w = entry.warning
+    assert w.startswith(str(root / BOTTLE / model)) and "1 of 1 texture" in w and problem in w
+    assert "texture0.png" in w and "Kd colour" in w and "restore" in w
+    (part,) = load_textured_parts(entry.raw_path)
+    assert part.texture == (0.8, 0.2, 0.2) and part.uv is not None  # Kd; UVs kept for a pool image
+
+
+def test_only_the_material_without_its_image_falls_back(bad_catalog):
+    root, entries = bad_catalog
+    entry = entries["one_of_two_missing"]
+    assert entry.status == "ok" and entry.warning_kind == "missing_texture"
+    assert "1 of 2 texture" in entry.warning and "lid.jpg" in entry.warning and "texture0.png" not in entry.warning
+    image = str((root / BOTTLE / "one_of_two_missing" / "images" / "texture0.png").resolve())
+    assert entry.textures == [image]
+    parts = load_textured_parts(entry.raw_path)
+    by_faces = {len(p.faces): p.texture for p in parts}  # "lid": the last two quads
+    assert by_faces == {8: image, 4: (0.1, 0.3, 0.9)}
+
+
+def test_a_missing_image_of_an_unused_material_is_no_warning(bad_catalog):
+    _, entries = bad_catalog
+    entry = entries["unused_missing"]
+    assert entry.status == "ok" and entry.warning == "" and len(entry.textures) == 1
+
+
+def test_summary_counts_warnings_apart_from_rejections(bad_catalog, tmp_path):
+    _, entries = bad_catalog
+    line = summary_line(list(entries.values()), 0, 0, 1.0, tmp_path)
+    n_ok = 1 + len(TEXTURE_CASES)
+    assert line.startswith(f"objects: {n_ok} ok (4 missing_texture: see the warning field), "
+                           f"{len(CASES)} rejected (")
+    assert "missing_texture" not in line.split("rejected")[1]

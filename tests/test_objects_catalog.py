@@ -98,7 +98,7 @@ def test_hand_written_layout_is_read_and_watertighted(hand_catalog):
         assert np.allclose(e.com, 0.0, atol=2e-4)
         assert e.max_radius_m == pytest.approx(side * math.sqrt(3) / 2 + OFFSET_M, abs=5e-4)
         assert OFFSET_M * 1e3 - 1e-6 <= e.hausdorff_mm <= 1.0
-        assert e.raw_parts == 1 and e.has_uv and len(e.textures) == 1
+        assert e.raw_parts == 1 and e.has_uv and len(e.textures) == 1 and e.warning == ""
 
 
 def test_catalog_file_has_the_contract_fields_and_reloads(hand_catalog):

@@ -13,6 +13,11 @@ the watertight mesh is saved in exactly that frame, so the `affine_transform` th
 maps the raw file's vertices through `scale` and then the object pose, and the same pose places the
 watertight mesh (which is already scaled). `com` and `max_radius_m` are in that frame too.
 
+Each entry is "ok" or "rejected" (`error` says why, naming the file and the fix; `error_kind` tags
+it). An ok entry may carry a `warning` (`warning_kind`): "missing_texture" when images its .mtl
+names are missing, empty or unreadable (common in ShapeNetCore.v2 downloads); it is kept and its
+materials without an image are drawn in their Kd colour.
+
 A rerun is instant: each object's entry is cached under a key made of the content hashes of its
 OBJ and MTL, the names and sizes of its textures, and every setting that changes the result.
 """
@@ -43,7 +48,7 @@ from obman_gen.objects.synsets import CATEGORY_SYNSETS, PRIMITIVES, class_folder
 from obman_gen.objects.watertight import WatertightParams, make_watertight
 from obman_gen.seeds import SPLITS, stage_rng
 
-CATALOG_VERSION = 1
+CATALOG_VERSION = 2  # 2: missing texture images are a warning, not a rejection
 OBJ_NAME = "model_normalized.obj"
 
 
@@ -76,6 +81,8 @@ class CatalogEntry:
     offset_mm: float = 0.0        # the watertight surface lies this far outside the raw surface
     extents_m: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
     cache_key: str = ""
+    warning: str = ""             # a usable object drawn other than its files say (names file, problem, fix)
+    warning_kind: str = ""        # short tag of the warning: missing_texture
 
 
 def load_catalog(path: str | Path) -> list[CatalogEntry]:
@@ -221,6 +228,8 @@ def process_model(ref: ModelRef, cfg, out_dir: Path, params: WatertightParams) -
         raw = read_obj(ref.obj_path, cfg.max_faces)
         entry.raw_faces, entry.has_uv = len(raw.faces), raw.has_uv
         entry.textures = [str(p.resolve()) for p in raw.texture_paths]
+        if raw.texture_warning:
+            entry.warning, entry.warning_kind = raw.texture_warning, "missing_texture"
         entry.raw_parts = count_raw_parts(raw.vertices, raw.faces)
         rng = stage_rng(0, "objects.watertight", ref.class_id, ref.model_id)
         wt = make_watertight(raw.vertices * cfg.scale, raw.faces, rng, params)
@@ -355,8 +364,11 @@ def summary_line(entries: list[CatalogEntry], cached: int, unlisted: int, second
     ok = [e for e in entries if e.status == "ok"]
     why = Counter(e.error_kind for e in entries if e.status != "ok")
     reasons = ", ".join(f"{n} {k}" for k, n in why.most_common())
+    warned = Counter(e.warning_kind for e in ok if e.warning_kind)
+    warnings = ", ".join(f"{n} {k}" for k, n in warned.most_common())
     hd = np.median([e.hausdorff_mm for e in ok]) if ok else float("nan")
     secs = np.median([e.seconds for e in ok]) if ok else float("nan")
-    return (f"objects: {len(ok)} ok, {len(entries) - len(ok)} rejected{f' ({reasons})' if reasons else ''}"
+    return (f"objects: {len(ok)} ok{f' ({warnings}: see the warning field)' if warnings else ''}, "
+            f"{len(entries) - len(ok)} rejected{f' ({reasons})' if reasons else ''}"
             f"{f', {unlisted} not in the split file' if unlisted else ''}; {cached} from cache; median "
             f"Hausdorff {hd:.2f} mm, median {secs:.2f} s/object; {seconds:.1f} s -> {out_dir / 'catalog.jsonl'}")

@@ -1,8 +1,10 @@
 """Wavefront OBJ + MTL: a strict reader that says what is wrong with a file, and a writer.
 
 The reader keeps the geometry as written (no welding, no repair): vertex positions, triangles
-(polygons fan-triangulated) and whether texture coordinates are present. It checks the material
-library and the texture images the file relies on, since the renderer needs them.
+(polygons fan-triangulated) and whether texture coordinates are present. It reads the material
+library (which must exist for the catalog) and checks the colour images (``map_Kd``) of the
+materials the faces use: a missing, empty or unreadable image is not an error (many ShapeNetCore.v2
+downloads lack some) but a warning, and that material is drawn in its ``Kd`` colour.
 """
 
 from __future__ import annotations
@@ -11,20 +13,32 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+from PIL import Image, UnidentifiedImageError
 
 from obman_gen.errors import ObmanError
+
+DEFAULT_COLOUR = (0.7, 0.7, 0.7)  # sRGB, for faces without a material and materials without Kd
 
 
 class MeshFileError(ObmanError):
     """A raw object file that cannot be used; the message names the file, the problem and the fix.
 
     `kind` is a short tag for summaries: empty, too_many_faces, not_mesh, truncated, nan,
-    missing_mtl, missing_texture, missing_file.
+    missing_mtl, missing_file.
     """
 
     def __init__(self, message: str, kind: str):
         super().__init__(message)
         self.kind = kind
+
+
+@dataclass(frozen=True)
+class MtlMaterial:
+    """One material of a .mtl: its colour, and its colour image if that image can be used."""
+
+    diffuse: tuple[float, float, float] = DEFAULT_COLOUR  # Kd, sRGB
+    image: Path | None = None     # map_Kd, when it exists and is a readable image
+    image_problem: str = ""       # why the map_Kd image cannot be used ("" = none, or it is fine)
 
 
 @dataclass
@@ -36,7 +50,9 @@ class RawMesh:
     faces: np.ndarray             # (F, 3) int64, triangles
     has_uv: bool
     mtl_paths: list[Path] = field(default_factory=list)
-    texture_paths: list[Path] = field(default_factory=list)
+    texture_paths: list[Path] = field(default_factory=list)  # usable map_Kd images of the used materials
+    library: dict[str, MtlMaterial] = field(default_factory=dict)  # materials of the .mtl files by name
+    texture_warning: str = ""     # one message for the used materials whose image is unusable ("" = none)
     uvs: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))  # (T, 2) texture coordinates
     face_uvs: np.ndarray = field(default_factory=lambda: np.zeros((0, 3), np.int64))  # (F, 3), -1 = none
     face_materials: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))  # (F,) into materials, -1
@@ -53,7 +69,9 @@ def _fail(path: Path, what: str, fix: str, kind: str) -> MeshFileError:
 
 
 def read_obj(path: Path, max_faces: int, require_materials: bool = True) -> RawMesh:
-    """Read an OBJ file, raising MeshFileError (naming file, problem, remedy) when it is unusable."""
+    """Read an OBJ file, raising MeshFileError (naming file, problem, remedy) when it is unusable.
+    With ``require_materials``, a missing material library is such an error; without, it means the
+    default colour (for showing a mesh rather than cataloguing it)."""
     path = Path(path)
     if not path.is_file():
         raise _fail(path, "file not found", "check the ShapeNet root and the model folder", "missing_file")
@@ -152,46 +170,90 @@ def _parse_obj(path: Path, text: str, require_materials: bool = True) -> RawMesh
     if bad.any():
         raise _fail(path, f"{int(bad.sum())} vertices have NaN or infinite coordinates (first: vertex "
                     f"{int(np.argmax(bad)) + 1})", "repair or re-export the mesh", "nan")
-    check = _check_materials if require_materials else _existing_mtls
-    mtl_paths, texture_paths = check(path, mtllibs)
+    mtl_paths = _material_libraries(path, mtllibs, require_materials)
+    library: dict[str, MtlMaterial] = {}
+    for mtl in mtl_paths:
+        library.update(read_mtl(mtl))
     try:
         uvs = np.array(" ".join(uv_text).split(), dtype=np.float64).reshape(-1, 2)
     except ValueError as exc:
         raise _fail(path, f"unreadable texture coordinates ({exc})", truncated_hint, "truncated") from exc
+    face_materials = np.array(tri_materials, dtype=np.int64)
+    used = [library[materials[m]] for m in np.unique(face_materials) if m >= 0 and materials[m] in library]
     return RawMesh(path=path, vertices=vertices, faces=np.array(tris, dtype=np.int64),
-                   has_uv=uv_used, mtl_paths=mtl_paths, texture_paths=texture_paths, uvs=uvs,
+                   has_uv=uv_used, mtl_paths=mtl_paths, texture_paths=list(dict.fromkeys(
+                       m.image for m in used if m.image is not None)),
+                   library=library, texture_warning=_texture_warning(path, used), uvs=uvs,
                    face_uvs=np.array(tri_uvs, dtype=np.int64).reshape(-1, 3),
-                   face_materials=np.array(tri_materials, dtype=np.int64), materials=materials)
+                   face_materials=face_materials, materials=materials)
 
 
-def _existing_mtls(path: Path, mtllibs: list[tuple[int, str]]) -> tuple[list[Path], list[Path]]:
-    """The material libraries that exist, without judging them (for showing a mesh, not cataloguing it)."""
-    return [m for m in (path.parent / name for _, name in mtllibs) if m.is_file()], []
-
-
-def _check_materials(path: Path, mtllibs: list[tuple[int, str]]) -> tuple[list[Path], list[Path]]:
-    """The material libraries and texture images an OBJ references; all must exist."""
-    if not mtllibs:
+def _material_libraries(path: Path, mtllibs: list[tuple[int, str]], required: bool) -> list[Path]:
+    """The material libraries an OBJ references; when ``required``, there must be one and all must exist."""
+    if required and not mtllibs:
         raise _fail(path, "no material library ('mtllib' line)",
                     "the renderer needs the model's .mtl: restore it next to the OBJ", "missing_mtl")
-    mtl_paths, texture_paths = [], []
+    mtl_paths = []
     for lineno, name in mtllibs:
         mtl = path.parent / name
-        if not mtl.is_file():
+        if mtl.is_file():
+            mtl_paths.append(mtl)
+        elif required:
             raise _fail(path, f"line {lineno}: material library {name!r} is missing ({mtl})",
                         "restore the model's .mtl file or delete the model folder", "missing_mtl")
-        mtl_paths.append(mtl)
-        for mtl_lineno, line in enumerate(mtl.read_text(errors="replace").split("\n"), 1):
-            parts = line.split()
-            if parts and parts[0].lower().startswith("map_") and len(parts) > 1:
-                image = (mtl.parent / parts[-1].replace("\\", "/"))
-                if not image.is_file() or image.stat().st_size == 0:
-                    raise MeshFileError(
-                        f"{mtl}: line {mtl_lineno}: texture {parts[-1]!r} is missing or empty ({image}); "
-                        "restore the model's images/ folder or delete the model folder", "missing_texture")
-                if image not in texture_paths:
-                    texture_paths.append(image)
-    return mtl_paths, texture_paths
+    return mtl_paths
+
+
+def image_problem(image: Path) -> str:
+    """Why an image file cannot be used as a texture ("" when it can)."""
+    if not image.is_file():
+        return "missing"
+    if image.stat().st_size == 0:
+        return "empty"
+    try:
+        with Image.open(image) as img:
+            img.verify()
+    except (OSError, UnidentifiedImageError, SyntaxError, ValueError) as exc:
+        return f"not a readable image ({type(exc).__name__}: {str(exc)[:80]})"
+    return ""
+
+
+def read_mtl(path: Path) -> dict[str, MtlMaterial]:
+    """Material name -> its Kd colour and usable map_Kd image (relative to the .mtl, '\\' as '/')."""
+    fields: dict[str, dict] = {}
+    current = None
+    for lineno, line in enumerate(path.read_text(errors="replace").splitlines(), 1):
+        parts = line.split()
+        if not parts:
+            continue
+        tag = parts[0].lower()
+        if tag == "newmtl":
+            current = fields.setdefault(" ".join(parts[1:]), {})
+        elif current is None:
+            continue
+        elif tag == "kd" and len(parts) >= 4:
+            try:
+                current["diffuse"] = tuple(float(np.clip(float(x), 0.0, 1.0)) for x in parts[1:4])
+            except ValueError:
+                pass  # an unreadable colour keeps the default
+        elif tag == "map_kd" and len(parts) > 1:
+            image = (path.parent / parts[-1].replace("\\", "/")).resolve()
+            problem = image_problem(image)
+            current["image"] = None if problem else image
+            current["image_problem"] = (f"{path.name} line {lineno}: {parts[-1]!r} ({image}) is {problem}"
+                                        if problem else "")
+    return {name: MtlMaterial(**f) for name, f in fields.items()}
+
+
+def _texture_warning(path: Path, used: list[MtlMaterial]) -> str:
+    """One message for the used materials whose image cannot be used, or ""."""
+    problems = list(dict.fromkeys(m.image_problem for m in used if m.image_problem))
+    if not problems:
+        return ""
+    n_images = len(problems) + len({m.image for m in used if m.image is not None})
+    return (f"{path}: {len(problems)} of {n_images} texture images cannot be used ({'; '.join(problems)}); "
+            "their materials are drawn in their Kd colour (or a pool image with textures.objects = pool); "
+            "restore the model's images/ folder to render them")
 
 
 @dataclass
