@@ -148,7 +148,8 @@ class TexturesConfig:
                             "to it (ObMan's matching; body = surreal).", path=True)
     uv_path: str = key("", "SMPL UV layout (body = surreal): an OBJ with vt and f v/vt lines over the "
                            "body's vertices, or an npz of vt (T, 2) and ft (F, 3).", path=True)
-    objects: str = key("model", "Object textures: the model's own UV textures, or an image of the built-in "
+    objects: str = key("model", "Object textures: the model's own UV textures (a material whose image is "
+                                "missing: its Kd colour), or an image of the built-in "
                                 "pool (scikit-image photos split by name, procedural images) through the "
                                 "model's UVs.", choices=("model", "pool"))
 
