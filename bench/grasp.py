@@ -2,11 +2,17 @@
 
     python bench/grasp.py                       # built-in Anny hand, 2 procedural models per category
     python bench/grasp.py --catalog out/objects/catalog.jsonl --per-class 0
+    python bench/grasp.py --physics --squeeze-mm 0  # + PyBullet displacement, no closing squeeze
 
 Without a catalog it builds its own small set: procedural models of the nine ObMan categories at
 the recipe's default scale (bounding-box diagonal 0.2 m), watertighted on a coarse grid (offset
 1.5 mm; enough for grasping), cached under --work. Timings are this process's CPU time (one core),
 which stays meaningful on a busy machine; wall time is printed too. Prints figures, asserts nothing.
+
+``--physics`` simulates every kept grasp with the dataset statistics' PyBullet check
+(:func:`obman_gen.dataset.stats.simulate_displacement`: the skinned hand a static concave mesh, the
+object its V-HACD hulls, friction mu) under gravity along each of the object frame's six axis
+directions, and prints the share of simulations where the object dropped and the displacements.
 """
 
 from __future__ import annotations
@@ -20,6 +26,7 @@ from types import SimpleNamespace
 import numpy as np
 import trimesh
 
+from grasping import SearchParams
 from obman_gen.grasps import build_grasps
 
 CATEGORIES = ("bottle", "bowl", "can", "jar", "knife", "cellphone", "camera", "remote", "mug")
@@ -66,6 +73,8 @@ def main() -> None:
     ap.add_argument("--candidates", type=int, default=64)
     ap.add_argument("--anneal-steps", type=int, default=60)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--squeeze-mm", type=float, default=None, help="closing squeeze depth (default: the library's)")
+    ap.add_argument("--physics", action="store_true", help="simulate the kept grasps in PyBullet")
     ap.add_argument("--work", type=Path, default=Path("out/bench_grasp"))
     args = ap.parse_args()
 
@@ -83,8 +92,12 @@ def main() -> None:
     cfg = SimpleNamespace(keep=2, mu=0.4, contact_mm=0.2, merge_mm=3.0, max_penetration_mm=2.0,
                           max_distal_flex_deg=94.0, palm_gamma=3.0, candidates=args.candidates,
                           anneal_steps=args.anneal_steps, side="right")
-    out = args.work / f"grasps_c{args.candidates}_a{args.anneal_steps}_s{args.seed}"
-    summary = build_grasps(entries, hand_model("anny"), cfg, args.seed, out, progress=False, catalog_dir=catalog_dir)
+    if args.squeeze_mm is not None:
+        cfg.squeeze_mm = args.squeeze_mm
+    squeeze = SearchParams.from_config(cfg).squeeze_mm
+    out = args.work / f"grasps_c{args.candidates}_a{args.anneal_steps}_s{args.seed}_sq{squeeze:g}"
+    model = hand_model("anny")
+    summary = build_grasps(entries, model, cfg, args.seed, out, progress=False, catalog_dir=catalog_dir)
     rows = summary["rows"]
     fresh = [r for r in rows if not r["cached"]]
     category = {e["id"]: e.get("category", e["class_id"]) for e in entries}
@@ -95,21 +108,55 @@ def main() -> None:
               f"pen_mm {[round(g['max_penetration_mm'], 2) for g in kept]} cpu {r['cpu_seconds']:.1f}s wall {r['seconds']:.1f}s")
     kept = [g for r in rows for g in r["kept_grasps"]]
     ok = sum(r["force_closure_kept"] >= 2 for r in rows)
-    print(f"budget: {args.candidates} candidates + annealing {args.anneal_steps} steps on the best 2 x keep candidates")
+    print(f"budget: {args.candidates} candidates + annealing {args.anneal_steps} steps on the best 2 x keep candidates; "
+          f"squeeze {squeeze:g} mm")
     print(f"objects with 2 force-closure grasps: {ok}/{len(rows)} ({100 * ok / max(1, len(rows)):.0f}%), "
           f"failed {summary['failed']} {summary['errors'] or ''}")
     if kept:
-        print(f"kept grasps: {len(kept)}, max penetration {max(g['max_penetration_mm'] for g in kept):.2f} mm, "
+        pen = [g["max_penetration_mm"] for g in kept]
+        print(f"kept grasps: {len(kept)}, penetration max {max(pen):.2f} mm median {statistics.median(pen):.2f} mm, "
               f"median N_p {statistics.median(g['N_p'] for g in kept)}, "
-              f"palm in contact {100 * sum(g['palm_contact'] for g in kept) / len(kept):.0f}%")
+              f"palm in contact {100 * sum(g['palm_contact'] for g in kept) / len(kept):.0f}%, "
+              f"median G {statistics.median(g['G'] for g in kept):.3f}, "
+              f"squeezed {sum(g.get('squeezed', False) for g in kept)}")
     if fresh:
         evals = sum(r["evaluated"] for r in fresh)
         cpu = sum(r["cpu_seconds"] for r in fresh)
         print(f"candidates evaluated per CPU second: {evals / cpu:.1f}; median CPU seconds per object (top 2): "
               f"{statistics.median(r['cpu_seconds'] for r in fresh):.1f} "
-              f"(wall {statistics.median(r['seconds'] for r in fresh):.1f})")
+              f"(wall {statistics.median(r['seconds'] for r in fresh):.1f}); squeeze "
+              f"{100 * sum(r.get('squeeze_cpu_seconds', 0.0) for r in fresh) / cpu:.1f}% of the CPU time")
     else:
         print("all objects cached: delete the output folder to time the search")
+    if args.physics:
+        physics(entries, out, model, cfg.mu, catalog_dir)
+
+
+def physics(entries: list[dict], grasps_dir: Path, model, mu: float, catalog_dir: Path | None) -> None:
+    """Every kept grasp in PyBullet under gravity along the object frame's six axis directions."""
+    from obman_gen.dataset.stats import DROP_M, object_geometry, simulate_displacement
+
+    moved, held_all = [], 0
+    for e in entries:
+        path = Path(e["watertight_path"])
+        path = path if path.is_absolute() or catalog_dir is None else catalog_dir / path
+        data_path = grasps_dir / f"{e['class_id']}_{e['id']}.json"
+        if not data_path.is_file():
+            continue
+        geom = object_geometry(str(path))
+        for g in json.loads(data_path.read_text())["grasps"]:
+            verts = model.forward(np.asarray(g["mano_pose"]), trans=np.asarray(g["mano_trans"])).verts
+            these = [simulate_displacement(geom, verts, 9.81 * d, hand_faces=model.faces, friction=mu)[0]
+                     for d in np.vstack([np.eye(3), -np.eye(3)])]
+            moved += these
+            held_all += max(these) < DROP_M
+    if not moved:
+        return
+    m = np.asarray(moved) * 1e3
+    print(f"physics (PyBullet, mu {mu}, 6 gravity directions per grasp, {len(m)} simulations): dropped "
+          f"{100 * np.mean(m >= DROP_M * 1e3):.0f}%, displacement median {np.median(m):.1f} mm mean {m.mean():.1f} mm "
+          f"(drops count {DROP_M * 1e3:.0f}), under 5 mm {100 * np.mean(m < 5):.0f}%; grasps held in all six "
+          f"directions {held_all}/{len(m) // 6}")
 
 
 if __name__ == "__main__":

@@ -3,7 +3,8 @@
 A part clear of the object touches it when FCL's distance is below the threshold; the point is FCL's
 nearest point on the object and the normal the inward normal of that object triangle. A part that
 overlaps the object (FCL collide; its distance would read 0 with wrong points) touches it at every
-skin vertex it owns whose signed distance is below the threshold, projected onto the surface. Contacts of one
+skin vertex it owns whose signed distance is below the threshold (when its hull overlaps with no vertex
+that close: at its vertices within the threshold of the nearest one), projected onto the surface. Contacts of one
 part closer than ``merge_m`` are merged (mean point, mean normal), as GraspIt does.
 """
 
@@ -53,9 +54,7 @@ def find_contacts(hand: RigidHand, obj: GraspObject, transforms: np.ndarray, con
         if fcl.collide(part, obj.fcl_object, fcl.CollisionRequest(), fcl.CollisionResult()):
             verts = hand.rest_verts[hand.part_vertex_ids[j]] @ transforms[j, :3, :3].T + transforms[j, :3, 3]
             sd = obj.signed_distance(verts)
-            inside = sd < contact_m
-            if not inside.any():
-                continue
+            inside = sd < max(contact_m, sd.min() + contact_m)  # the hull may overlap with no vertex inside
             surf, normal = obj.surface_point(verts[inside])
             contacts += _merge(j, surf, -normal, merge_m)
             continue

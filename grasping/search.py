@@ -13,6 +13,10 @@
    object deeper than the bound or a distal joint is flexed beyond ObMan's 94 deg.
 5. Refinement: the best candidates are annealed (Metropolis on -G with a small contact-count term)
    over wrist pose and pre-shape; every step re-runs approach and close.
+6. Squeeze (each kept grasp): closing goes on past the surface, as a grasp holds by pressing in: the
+   same chain-by-chain closing, but a link stops when its vertices reach ``squeeze_mm`` inside the
+   object (instead of at first contact), at a joint limit or on another finger; then re-scored. The
+   squeezed grasp replaces the touching one when it is still valid.
 """
 
 from __future__ import annotations
@@ -30,9 +34,10 @@ from .objects import GraspObject
 from .quality import grasp_score, grasp_wrench_quality
 from .rotations import axis_rotation, frame_from_z_x, random_rotation_small
 
-CLOSE_ORDER = (0, 1, 3, 2, 4)
+CLOSE_ORDER = (0, 1, 3, 2, 4)  # index, middle, ring, pinky, thumb (indices into CHAINS)
 PRECISION_SHARE = 0.25
-MIN_APPROACH_STEP_M = 0.002  # index, middle, ring, pinky, thumb (indices into CHAINS)
+MIN_APPROACH_STEP_M = 0.002
+SQUEEZE_BOUND_SHARE = 0.75  # the squeeze's target depth stays below this share of max_penetration_mm
 
 
 @dataclass(frozen=True)
@@ -54,6 +59,7 @@ class SearchParams:
     anneal_shift_mm: float = 4.0
     anneal_dof_deg: float = 6.0
     anneal_t0: float = 0.2
+    squeeze_mm: float = 1.0         # depth each closing link presses into the object (0: no squeeze)
 
     @classmethod
     def from_config(cls, cfg, **overrides) -> "SearchParams":
@@ -90,6 +96,7 @@ class Grasp:
     candidate: int = -1
     step: int = -1
     outside: float = 1.0  # how far the wrench hull misses the origin (0 when force closure)
+    squeezed: bool = False
 
     @property
     def force_closure(self) -> bool:
@@ -102,6 +109,7 @@ class SearchResult:
     evaluated: list = field(default_factory=list)  # one stats row per evaluated hand pose
     seconds: float = 0.0             # wall clock
     cpu_seconds: float = 0.0         # this process's CPU time (one core; robust to a busy machine)
+    squeeze_cpu_seconds: float = 0.0  # the part of cpu_seconds spent squeezing the kept grasps
 
 
 class GraspSearch:
@@ -230,21 +238,32 @@ class GraspSearch:
     def _hits_object_any(self) -> bool:
         return any(self._hits_object(j) for j in range(16))
 
-    def close(self, R: np.ndarray, trans: np.ndarray, q: np.ndarray) -> np.ndarray:
+    def close(self, R: np.ndarray, trans: np.ndarray, q: np.ndarray, depth: float | None = None) -> np.ndarray:
         """Flex each chain until its links touch (see the module docstring); returns the final DOF.
-        The hand's FCL parts must be set to (R, trans, q) on entry; they are left at the result."""
+        With ``depth`` (m) a link stops when its vertices are that deep inside the object instead
+        (the squeeze). The hand's FCL parts must be set to (R, trans, q) on entry; they are left at
+        the result."""
         q = q.copy()
         hand = self.hand
         for c in CLOSE_ORDER:
             joints = CHAIN_JOINTS[c]
             dofs = slice(4 * c, 4 * c + 4)
             active = 1
+            T = hand.chain_forward(c, R, trans, q)
 
             def place(qq, moving):
+                nonlocal T
                 T = hand.chain_forward(c, R, trans, qq)
                 for j in moving:
                     k = joints.index(j)
                     hand.fcl_objects[j].setTransform(fcl.Transform(T[k, :3, :3], T[k, :3, 3]))
+
+            def first_hit(moving):
+                for j in moving:
+                    if (self._hits_object(j) if depth is None else self._deeper_than(j, T[joints.index(j)], depth)) \
+                            or self._hits_hand(j):
+                        return j
+                return None
 
             while active <= 3:
                 moving = joints[active - 1:]
@@ -256,7 +275,7 @@ class GraspSearch:
                 if np.allclose(q_new, q):
                     break
                 place(q_new, moving)
-                hit = self._first_hit(moving)
+                hit = first_hit(moving)
                 if hit is None:
                     q = q_new
                     continue
@@ -265,7 +284,7 @@ class GraspSearch:
                 for _ in range(max(1, math.ceil(math.log2(max(travel / (0.5 * self.contact_m), 1.0))))):
                     mid = 0.5 * (lo + hi)
                     place(q + mid * (q_new - q), moving)
-                    h = self._first_hit(moving)
+                    h = first_hit(moving)
                     if h is None:
                         lo = mid
                     else:
@@ -275,11 +294,12 @@ class GraspSearch:
                 active = joints.index(hit) + 2
         return q
 
-    def _first_hit(self, links) -> int | None:
-        for j in links:
-            if self._hits_object(j) or self._hits_hand(j):
-                return j
-        return None
+    def _deeper_than(self, j: int, T: np.ndarray, depth: float) -> bool:
+        """Whether a vertex of part ``j`` (rigidly posed by ``T``) is more than ``depth`` inside the object."""
+        if not self._hits_object(j):
+            return False
+        verts = self.hand.rest_verts[self.hand.part_vertex_ids[j]] @ T[:3, :3].T + T[:3, 3]
+        return bool(self.obj.signed_distance(verts).min() < -depth)
 
     # ---- evaluation ------------------------------------------------------------------------
     def evaluate(self, state: HandState, candidate: int = -1, step: int = -1) -> Grasp:
@@ -289,7 +309,25 @@ class GraspSearch:
                          candidate, step)
         self.hand.set_part_transforms(self.hand.forward(state.R, trans, state.q))
         q = self.close(state.R, trans, state.q)
-        T = self.hand.forward(state.R, trans, q)
+        return self.score(state.R, trans, q, candidate, step)
+
+    def squeeze(self, g: Grasp) -> Grasp:
+        """``g`` closed further until each closing link presses ``squeeze_depth_m`` into the object
+        (or meets a joint limit or another finger), re-scored."""
+        self.hand.set_part_transforms(self.hand.forward(g.R, g.trans, g.q))
+        q = self.close(g.R, g.trans, g.q, depth=self.squeeze_depth_m)
+        s = self.score(g.R, g.trans, q, g.candidate, g.step)
+        s.squeezed = True
+        return s
+
+    @property
+    def squeeze_depth_m(self) -> float:
+        """The squeeze's target depth: ``squeeze_mm``, at most SQUEEZE_BOUND_SHARE of the penetration bound."""
+        return min(self.p.squeeze_mm, SQUEEZE_BOUND_SHARE * self.p.max_penetration_mm) * 1e-3
+
+    def score(self, R: np.ndarray, trans: np.ndarray, q: np.ndarray, candidate: int = -1, step: int = -1) -> Grasp:
+        """Contacts, quality and rejection of the hand at (R, trans, q)."""
+        T = self.hand.forward(R, trans, q)
         self.hand.set_part_transforms(T)
         contacts = find_contacts(self.hand, self.obj, T, self.contact_m, self.p.merge_mm * 1e-3)
         parts = sorted({c.part for c in contacts})
@@ -308,7 +346,7 @@ class GraspSearch:
             reason = "penetration"
         elif flex > self.p.max_distal_flex_deg:
             reason = "distal hyper-flexion"
-        return Grasp(state.R, trans, q, contacts, eps, vol, len(parts), palm, G, pen, flex, reason == "", reason,
+        return Grasp(R, trans, q, contacts, eps, vol, len(parts), palm, G, pen, flex, reason == "", reason,
                      candidate, step, wq.outside)
 
     def penetration(self, T: np.ndarray) -> float:
@@ -380,18 +418,30 @@ class GraspSearch:
             if b.valid:
                 best_per_candidate[c] = b
         ranked = sorted(best_per_candidate.values(), key=lambda g: (-g.G, g.candidate))
-        kept = []
+        kept, squeeze_cpu = [], 0.0
         for g in ranked:
             if len(kept) == self.p.keep:
                 break
-            T = self.hand.forward(g.R, g.trans, g.q)
-            verts = self.hand.skin(T)
-            near = verts[self.obj.signed_distance(verts) < 0.002]
-            exact = self.obj.signed_distance_exact(near)
-            g.max_penetration_m = float(max(0.0, -exact.min())) if len(exact) else 0.0
-            if g.max_penetration_m <= self.p.max_penetration_mm * 1e-3:
-                kept.append(g)
-        return SearchResult(kept, log, time.perf_counter() - t0, time.process_time() - c0)
+            options = [g]
+            if self.p.squeeze_mm > 0.0:
+                c1 = time.process_time()
+                s = self.squeeze(g)
+                squeeze_cpu += time.process_time() - c1
+                options.insert(0, s)
+            for option in options:  # the squeezed grasp first, the touching one if it fails
+                if option.valid and self.exact_penetration(option) <= self.p.max_penetration_mm * 1e-3:
+                    kept.append(option)
+                    break
+        kept.sort(key=lambda g: (-g.G, g.candidate))
+        return SearchResult(kept, log, time.perf_counter() - t0, time.process_time() - c0, squeeze_cpu)
+
+    def exact_penetration(self, g: Grasp) -> float:
+        """Deepest skin vertex of ``g`` inside the object, m, exactly (stored in ``g.max_penetration_m``)."""
+        verts = self.hand.skin(self.hand.forward(g.R, g.trans, g.q))
+        near = verts[self.obj.signed_distance(verts) < 0.002]
+        exact = self.obj.signed_distance_exact(near)
+        g.max_penetration_m = float(max(0.0, -exact.min())) if len(exact) else 0.0
+        return g.max_penetration_m
 
 
 def stats_row(g: Grasp, candidate: int, step: int) -> dict:

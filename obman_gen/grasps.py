@@ -22,7 +22,7 @@ from grasping.io import grasp_record, write_json_atomic, write_object_grasps
 from obman_gen.errors import ObmanError
 from obman_gen.seeds import stage_rng
 
-STAGE_VERSION = 1
+STAGE_VERSION = 2
 PCA_COMPONENTS = 6  # pre-shapes use the hand's first PCA components (see rigid_hand_of)
 
 
@@ -92,13 +92,14 @@ def grasp_one(entry: dict, hand: RigidHand, pca, params: SearchParams, seed: int
     obj_seed = object_seed(seed, entry["id"])
     result = GraspSearch(hand, obj, params, pca=pca).run(obj_seed)
     records = [grasp_record(g, hand, hand.side, obj_seed) for g in result.grasps]
-    kept_stats = [{k: r[k] for k in ("epsilon", "volume", "N_p", "palm_contact", "G", "max_penetration_mm")}
-                  for r in records]
+    kept_stats = [{**{k: r[k] for k in ("epsilon", "volume", "N_p", "palm_contact", "G", "max_penetration_mm")},
+                   "squeezed": g.squeezed} for r, g in zip(records, result.grasps)]
     write_object_grasps(out_path, entry["class_id"], entry["id"], entry.get("scale", object_scale), records)
     rows = result.evaluated
     summary = {"object_id": entry["id"], "class_id": entry["class_id"], "kept": len(records),
                "force_closure_kept": sum(r["epsilon"] > 0 for r in records), "evaluated": len(rows),
                "seconds": round(result.seconds, 3), "cpu_seconds": round(result.cpu_seconds, 3),
+               "squeeze_cpu_seconds": round(result.squeeze_cpu_seconds, 3),
                "evaluated_per_cpu_second": round(len(rows) / max(result.cpu_seconds, 1e-9), 2),
                "valid_share": round(sum(bool(r.get("valid")) for r in rows) / max(1, len(rows)), 4),
                "kept_grasps": kept_stats}
