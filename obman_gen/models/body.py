@@ -162,13 +162,32 @@ class BodyModel:
         The rest alignment is the rigid fit of the hand's rest joints onto the body's rest hand
         joints (the same shape); for the Anny pair it is the translation by the rest wrist.
         """
-        _, hand_rest = hand.mesh.shaped(shape)
         _, body_rest = self.mesh.shaped(shape)
         wrist = self.pose_layout.wrist_joints[side]
-        body_hand = body_rest[np.concatenate([[wrist], self.pose_layout.hand_joints[side]])]
-        rest_alignment = rigid_alignment(hand_rest, body_hand)
         skinning = output.transforms[wrist] @ rigid_transform(np.eye(3), -body_rest[wrist])
-        return skinning @ rest_alignment
+        return skinning @ self._rest_alignment(side, hand, shape)
+
+    def _rest_alignment(self, side: str, hand: HandModel, shape=None) -> np.ndarray:
+        _, hand_rest = hand.mesh.shaped(shape)
+        _, body_rest = self.mesh.shaped(shape)
+        body_hand = body_rest[np.concatenate([[self.pose_layout.wrist_joints[side]], self.pose_layout.hand_joints[side]])]
+        return rigid_alignment(hand_rest, body_hand)
+
+    def hand_pose_from(self, side: str, hand: HandModel, fingers45) -> np.ndarray:
+        """The 45 finger values posing the body's ``side`` hand as ``fingers45`` poses ``hand``.
+
+        Both are rotations about the rest joints in rest-pose axes, but of each model's own frame:
+        each axis-angle vector is turned by the rotation of the rest alignment (the conjugated
+        rotations), so that the posed body hand is the rigid image of the posed hand model when
+        the body's rest hand is a rigid image of the hand model's (the Anny pair, where the
+        rotation is the identity and the values are returned as they are; MANO in SMPL+H).
+        Otherwise the fingers bend about the fitted axes from the body's own rest fingers.
+        """
+        fingers45 = np.asarray(fingers45, dtype=np.float64).ravel()
+        rotation = self._rest_alignment(side, hand)[:3, :3]
+        if np.allclose(rotation, np.eye(3), atol=1e-9):  # a translation (rounding aside)
+            return fingers45
+        return (fingers45.reshape(15, 3) @ rotation.T).ravel()
 
 
 def load_body(source: str, path: Path | None = None) -> BodyModel:

@@ -152,7 +152,7 @@ def smpl_family_mesh(data: dict, path: Path, num_joints: int) -> SkinnedMesh:
         joint_shape_dirs=np.einsum("jv,vck->jck", regressor, shape_dirs),
         parents=check_parents(parents),
         weights=np.asarray(data["weights"], dtype=np.float64),
-        pose_dirs=pose_dirs,
+        pose_dirs=pose_dirs if np.any(pose_dirs) else None,  # all-zero correctives do nothing
     )
 
 

@@ -9,9 +9,15 @@ hangs or swings. A draw whose grasping forearm and hand enter the torso (vertice
 convex hull of the spine parts) is redrawn, from the same Generator.
 
 Motion files (``pose.source = "motion"``, body SMPL+H): ``pose.motion_path`` is a folder of AMASS-
-style ``.npz`` sequences (``poses`` (N, 156) or (N, 72), ``trans``); sorted by path, they are split
-by sequence as ObMan split SURREAL's: the first 4000/5338 train, the next 700/5338 test, the rest
-val. A frame is drawn uniformly from a sequence drawn uniformly.
+style ``.npz`` sequences (``poses`` (N, 156) or (N, 72), ``trans``; other ``.npz`` files, such as
+AMASS's per-subject ``shape.npz``, are skipped); sorted by path, they are split by sequence as
+ObMan split SURREAL's: the first 4000/5338 train, the next 700/5338 test, the rest val (at least
+6 sequences give every split one). A frame is drawn uniformly from a sequence drawn uniformly; its
+22 body joints are used, its global rotation replaced by the scene's and its hands by the grasp's
+(the other hand flat).
+
+The grasping hand's finger values are the hand model's; :meth:`BodyModel.hand_pose_from` turns
+them into the body's frame (SMPL+H's rest axes are not the built-in hand's).
 """
 
 from __future__ import annotations
@@ -58,6 +64,21 @@ def _compose(*rotvecs) -> np.ndarray:
     return r.as_rotvec()
 
 
+def motion_sequences(folder: Path) -> list[Path]:
+    """The ``.npz`` files under ``folder`` that hold a ``poses`` array, sorted by path."""
+    found = []
+    for path in sorted(folder.rglob("*.npz")):
+        try:
+            with np.load(path) as data:
+                if "poses" in data.files:
+                    found.append(path)
+        except (OSError, ValueError) as e:
+            raise ObmanError(f"{path}: not a readable .npz motion file ({e})") from None
+    if not found:
+        raise ObmanError(f"{folder}: key 'pose.motion_path' holds no .npz motion sequence with a 'poses' array")
+    return found
+
+
 class BodyPoser:
     """Draws body poses holding the grasp, and poses the body in the camera frame."""
 
@@ -74,9 +95,10 @@ class BodyPoser:
         # The built-in body contains the built-in hand's mesh (vertex for vertex): label what is rendered.
         self.same_hand_topology = self.name == "anny-body" and hand.name == "anny-hand"
         if recipe.pose.source == "motion":
-            self._sequences = sorted(Path(recipe.pose.motion_path).rglob("*.npz"))
-            if not self._sequences:
-                raise ObmanError(f"{recipe.pose.motion_path}: key 'pose.motion_path' holds no .npz motion sequences")
+            if self.name != "smplh":
+                raise ObmanError(f"{recipe.source}: motion files hold SMPL/SMPL+H joint rotations; with "
+                                 "pose.source = \"motion\" set body.source = \"smplh\" and body.smplh_path")
+            self._sequences = motion_sequences(Path(recipe.pose.motion_path))
         elif self.name != "anny-body":
             raise ObmanError(f"{recipe.source}: the procedural pose sampler is for the built-in body; with "
                              "body.source = \"smplh\" set pose.source = \"motion\" and pose.motion_path")
@@ -93,7 +115,8 @@ class BodyPoser:
     def draw(self, rng: np.random.Generator, split: str, fingers45: np.ndarray) -> BodyDraw:
         shape = self.shape(rng)
         other = np.zeros(45)
-        hands = {self.side: np.asarray(fingers45, float), ("left" if self.side == "right" else "right"): other}
+        fingers = self.model.hand_pose_from(self.side, self.hand, fingers45)
+        hands = {self.side: fingers, ("left" if self.side == "right" else "right"): other}
         for _ in range(MAX_POSE_TRIES):
             if self.recipe.pose.source == "motion":
                 body, source = self._motion_pose(rng, split)
@@ -153,7 +176,9 @@ class BodyPoser:
         n = len(self._sequences)
         seqs = self._sequences[int(round(lo * n)):int(round(hi * n))]
         if not seqs:
-            raise ObmanError(f"{self.recipe.pose.motion_path}: too few sequences to give split '{split}' any")
+            raise ObmanError(f"{self.recipe.pose.motion_path}: key 'pose.motion_path' holds {n} motion sequences, too "
+                             f"few for ObMan's sequence split to give split '{split}' any: use at least 6, or set "
+                             f"dataset.{split} = 0")
         path = seqs[int(rng.integers(len(seqs)))]
         try:
             poses = np.load(path)["poses"]
