@@ -138,10 +138,11 @@ def test_grasp_transfer_onto_the_smplh_hand(sampler, body):
         joints = body.forward(pose[:66], pose[66:111], pose[111:]).joints @ T[:3, :3].T + T[:3, 3]
         body_hand = joints[np.r_[21, body.pose_layout.hand_joints["right"]]]
         is_joint = KEYPOINT_SOURCES < 16
-        assert np.abs(posed.keypoints[is_joint] - body_hand[KEYPOINT_SOURCES[is_joint]]).max() < 3e-3
+        # The fixture's rest hand is a rigid image of the hand model's: the Procrustes transfer is exact.
+        assert np.abs(posed.keypoints[is_joint] - body_hand[KEYPOINT_SOURCES[is_joint]]).max() < 1e-6
         uv = project(sampler.K, posed.keypoints)
         in_image += bool(((uv >= 0) & (uv < [spec.camera.width, spec.camera.height])).all()) and spec.attempt == 0
-    assert in_image / n >= 0.8
+    assert in_image / n >= 0.9
 
 
 def test_motion_errors(files, tmp_path):
