@@ -98,6 +98,9 @@ class BodyConfig:
     shape: str = key("mean", "Body shape: the mean shape (as ObMan) or drawn from the shape space.",
                      choices=("mean", "random"))
     shape_std: float = key(1.0, "Standard deviation of drawn shape coefficients (shape = random).", lo=0.0)
+    hand_match_mm: float = key(2.0, "Largest distance (mm) at rest between the hand model's vertices and the "
+                                    "body's hand (SMPL+H with MANO: ObMan's vertex map); a larger one is refused, "
+                                    "as the labels would not be true of the rendered hand.", lo=0.0)
 
 
 @dataclass(frozen=True)

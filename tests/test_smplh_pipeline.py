@@ -145,6 +145,22 @@ def test_grasp_transfer_onto_the_smplh_hand(sampler, body):
     assert in_image / n >= 0.9
 
 
+def test_a_hand_model_that_is_not_the_bodys_hand_is_refused(files, body):
+    """A hand 5% larger than the body's: its labels could not be true of the rendered hand."""
+    import dataclasses
+
+    from obman_gen.scene.body_pose import BodyPoser
+
+    hand = load_hand("anny", "right")
+    ids, distances = body.hand_correspondence("right", hand)
+    assert distances.max() < 1e-9 and np.array_equal(ids, hand_correspondence(body, hand))
+    mesh = dataclasses.replace(hand.mesh, template=hand.mesh.template * 1.05, rest_joints=hand.mesh.rest_joints * 1.05)
+    big = dataclasses.replace(hand, mesh=mesh)
+    with pytest.raises(ObmanError, match=r"hand model 'anny-hand' is not the hand of body 'smplh' .* up to \d+\.\d mm"):
+        BodyPoser(smplh_recipe(files), big)
+    assert len(BodyPoser(smplh_recipe(files, **{"body.hand_match_mm": 50.0}), big).hand_vertex_ids) == hand.num_verts
+
+
 def test_motion_errors(files, tmp_path):
     products = make_products(tmp_path / "products", load_hand("anny", "right"))
     few = fx.make_motion_dir(tmp_path / "few", sequences=3)

@@ -173,6 +173,18 @@ class BodyModel:
         body_hand = body_rest[np.concatenate([[self.pose_layout.wrist_joints[side]], self.pose_layout.hand_joints[side]])]
         return rigid_alignment(hand_rest, body_hand)
 
+    def hand_correspondence(self, side: str, hand: HandModel) -> tuple[np.ndarray, np.ndarray]:
+        """(ids, distances): the body vertex nearest to each vertex of ``hand``'s rest mesh once fitted
+        onto the body's rest hand joints, and how far it is (m). Small distances mean the body's hand is
+        the hand model's mesh (MANO in SMPL+H, Anny's hand in Anny), so ``verts[ids]`` of the posed
+        body are the hand model's vertices as rendered (ObMan's SMPL+H-to-MANO vertex map)."""
+        from scipy.spatial import cKDTree
+
+        T = self._rest_alignment(side, hand)
+        rest = hand.mesh.template @ T[:3, :3].T + T[:3, 3]
+        distances, ids = cKDTree(self.mesh.template).query(rest)
+        return ids.astype(np.int64), distances
+
     def hand_pose_from(self, side: str, hand: HandModel, fingers45) -> np.ndarray:
         """The 45 finger values posing the body's ``side`` hand as ``fingers45`` poses ``hand``.
 

@@ -92,8 +92,7 @@ class BodyPoser:
         self._slot = {layout.joint_names[j]: k for k, j in enumerate(layout.body_joints)}
         self._hand_idx = np.concatenate([[layout.wrist_joints[self.side]], layout.hand_joints[self.side]])
         self.face_labels = face_labels(self.model.part_labels, self.model.faces)
-        # The built-in body contains the built-in hand's mesh (vertex for vertex): label what is rendered.
-        self.same_hand_topology = self.name == "anny-body" and hand.name == "anny-hand"
+        self.hand_vertex_ids = self._hand_vertices(recipe, hand)
         if recipe.pose.source == "motion":
             if self.name != "smplh":
                 raise ObmanError(f"{recipe.source}: motion files hold SMPL/SMPL+H joint rotations; with "
@@ -105,6 +104,25 @@ class BodyPoser:
         labels = self.model.part_labels
         self._torso = np.flatnonzero(np.isin(labels, TORSO_PARTS))
         self._arm = np.flatnonzero(np.isin(labels, ARM_PARTS[self.side]))
+
+    def _hand_vertices(self, recipe: Recipe, hand: HandModel) -> np.ndarray:
+        """The body vertex of each hand-model vertex, so that ``verts_3d`` is the hand as rendered.
+
+        The built-in body holds the built-in hand's mesh vertex for vertex. Other pairs are matched
+        at rest (nearest vertex after the rigid fit of the joints); a hand model whose mesh is not
+        the body's hand is refused, since its labels would not be true of the rendered pixels.
+        """
+        if self.name == "anny-body" and hand.name == "anny-hand":
+            return self.model.hand_vertex_ids[self.side]
+        ids, distances = self.model.hand_correspondence(self.side, hand)
+        worst = float(distances.max()) * 1000.0
+        if worst > recipe.body.hand_match_mm:
+            raise ObmanError(
+                f"{recipe.source}: the hand model '{hand.name}' is not the hand of body '{self.name}' (its rest "
+                f"vertices lie up to {worst:.1f} mm from the body's, more than body.hand_match_mm = "
+                f"{recipe.body.hand_match_mm}): the labels would not be true of the rendered hand; with SMPL+H "
+                "use hand.source = \"mano\"")
+        return ids
 
     def shape(self, rng: np.random.Generator) -> np.ndarray:
         n = self.model.mesh.num_shape

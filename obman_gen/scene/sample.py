@@ -190,9 +190,7 @@ class SceneSampler:
     def pose(self, spec: SceneSpec) -> Posed:
         hand_out = self.hand.forward(np.asarray(spec.hand.pose), None, np.asarray(spec.hand.trans))
         body_verts = self.body.camera_verts(spec) if self.body is not None else None
-        hand_verts = hand_out.verts
-        if body_verts is not None and self.body.same_hand_topology:
-            hand_verts = body_verts[self.body.model.hand_vertex_ids[self.hand.side]]  # what is rendered
+        hand_verts = hand_out.verts if body_verts is None else body_verts[self.body.hand_vertex_ids]  # as rendered
         return Posed(hand_verts=hand_verts, hand_joints=hand_out.joints, keypoints=hand_out.keypoints,
                      body_verts=body_verts)
 
