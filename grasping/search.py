@@ -16,7 +16,7 @@
 6. Squeeze (each kept grasp): closing goes on past the surface, as a grasp holds by pressing in: the
    same chain-by-chain closing, but a link stops when its vertices reach ``squeeze_mm`` inside the
    object (instead of at first contact), at a joint limit or on another finger; then re-scored. The
-   squeezed grasp replaces the touching one when it is still valid.
+   squeezed grasp replaces the touching one when it is still valid and no part lost its contact.
 """
 
 from __future__ import annotations
@@ -59,7 +59,7 @@ class SearchParams:
     anneal_shift_mm: float = 4.0
     anneal_dof_deg: float = 6.0
     anneal_t0: float = 0.2
-    squeeze_mm: float = 1.0         # depth each closing link presses into the object (0: no squeeze)
+    squeeze_mm: float = 1.5         # depth each closing link presses into the object (0: no squeeze)
 
     @classmethod
     def from_config(cls, cfg, **overrides) -> "SearchParams":
@@ -427,7 +427,8 @@ class GraspSearch:
                 c1 = time.process_time()
                 s = self.squeeze(g)
                 squeeze_cpu += time.process_time() - c1
-                options.insert(0, s)
+                if {c.part for c in s.contacts} >= {c.part for c in g.contacts}:
+                    options.insert(0, s)
             for option in options:  # the squeezed grasp first, the touching one if it fails
                 if option.valid and self.exact_penetration(option) <= self.p.max_penetration_mm * 1e-3:
                     kept.append(option)

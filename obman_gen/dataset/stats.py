@@ -49,6 +49,8 @@ SIM_SECONDS, SIM_DT = 1.0, 1.0 / 240.0  # PyBullet's default step
 FRICTION = 0.4  # Coulomb coefficient when the dataset's recipe has no grasp mu (the recipe's default)
 COLLISION_MARGIN = 1e-4  # m, of both shapes (Bullet: 4 cm for convex hulls, 1 mm for the hand mesh)
 VHACD_RESOLUTION = 100_000  # voxels of V-HACD (its default)
+HULLS_VERSION = 2  # of the cached decompositions (2: hull vertices fitted to the surface)
+HAND_CELL_M = 0.02  # the hand is simulated as static pieces: its faces binned on a grid of this pitch
 DROP_M = 0.05  # a simulation stops once the object is this far away and touches nothing: dropped
 SIM_SAMPLES = 500  # simulated samples at most (spread evenly)
 G_MATCH = 1e-5  # |G(meta) - G(grasp file)| to identify the grasp
@@ -220,17 +222,49 @@ def _pybullet():
     return pybullet
 
 
+def fitted_hulls(obj_text: str, mesh) -> str:
+    """V-HACD's hulls (an OBJ, one ``o`` block each) fitted to ``mesh``: each is re-made as the
+    convex hull of the mesh vertices inside it and of its own vertices, those outside the mesh moved
+    to their closest surface point. V-HACD builds its hulls on voxels, so they stand up to about a
+    voxel outside the surface (2-4 mm for a 10-20 cm object at the default resolution) and with at
+    most 64 vertices each; a hand touching the true surface would sit that deep inside the collision
+    shape. Where the object is concave inside one hull, the fitted hull still bridges the hollow."""
+    import trimesh
+    from scipy.spatial import ConvexHull
+
+    verts = np.array([line.split()[1:4] for line in obj_text.splitlines() if line.startswith("v ")], float)
+    blocks: list[list[int]] = []
+    for line in obj_text.splitlines():
+        if line.startswith("o ") or (line.startswith("f ") and not blocks):
+            blocks.append([])
+        if line.startswith("f "):
+            blocks[-1] += [int(k.split("/")[0]) - 1 for k in line.split()[1:4]]
+    out, offset = [], 0
+    for n, block in enumerate(b for b in blocks if b):
+        v = verts[np.unique(block)]
+        surface, _, _ = trimesh.proximity.closest_point(mesh, v)
+        v = np.where(~mesh.contains(v)[:, None], surface, v)
+        planes = ConvexHull(verts[np.unique(block)]).equations
+        covered = np.all(mesh.vertices @ planes[:, :3].T + planes[:, 3] <= 1e-9, axis=1)
+        hull = trimesh.Trimesh(np.vstack([v, mesh.vertices[covered]])).convex_hull
+        out += [f"o hull{n}"] + [f"v {x:.9g} {y:.9g} {z:.9g}" for x, y, z in hull.vertices]
+        out += [f"f {a} {b} {c}" for a, b, c in hull.faces + 1 + offset]
+        offset += len(hull.vertices)
+    return "\n".join(out) + "\n"
+
+
 def collision_hulls(path: str, verts: np.ndarray, faces: np.ndarray) -> tuple[Path, str]:
     """The object's convex decomposition as an OBJ of convex hulls (one ``o`` block each) in the
-    watertight file's frame, and how it was made: ``"vhacd"`` (PyBullet's V-HACD) or ``"convex
-    hull (vhacd failed: ...)"``. Cached in ``<cache>/vhacd/`` under the file content's sha256."""
+    watertight file's frame, and how it was made: ``"vhacd"`` (PyBullet's V-HACD, hulls fitted to
+    the surface by :func:`fitted_hulls`) or ``"convex hull (vhacd failed: ...)"``. Cached in
+    ``<cache>/vhacd/`` under the file content's sha256 and HULLS_VERSION."""
     import trimesh
 
     from obman_gen.models.rig_cache import cache_root
 
     digest = hashlib.sha256(Path(path).read_bytes()).hexdigest()
     folder = cache_root() / "vhacd"
-    cached = folder / f"{digest}.obj"
+    cached = folder / f"{digest}.v{HULLS_VERSION}.obj"
     if cached.is_file():
         return cached, cached.read_text().split("\n", 1)[0].removeprefix("# obman-gen collision: ")
     folder.mkdir(parents=True, exist_ok=True)
@@ -246,6 +280,8 @@ def collision_hulls(path: str, verts: np.ndarray, faces: np.ndarray) -> tuple[Pa
             method = f"convex hull (vhacd failed: {error})"
         if method == "vhacd" and not re.search(r"^f ", body, re.M):
             method = "convex hull (vhacd failed: no hull written)"
+        if method == "vhacd":
+            body = fitted_hulls(body, trimesh.Trimesh(verts, faces, process=False))
         if method != "vhacd":
             hull = trimesh.Trimesh(verts, faces, process=False).convex_hull
             body = "o hull\n" + hull.export(file_type="obj")
@@ -264,12 +300,14 @@ def simulate_displacement(geom: ObjectGeometry, hand_points: np.ndarray, gravity
     hand (farther than DROP_M and touching nothing).
 
     The metric of Tzionas et al. 2016, used by ObMan, in PyBullet (headless DIRECT client, one per
-    call): the hand a static concave triangle mesh, the object a dynamic compound of V-HACD convex
-    hulls with the watertight mesh's mass (uniform DENSITY) and principal inertia, Coulomb
-    `friction` (the grasp recipe's mu) between them, stepped at `dt`. Bullet's contacts are rigid:
+    call): the hand static concave triangle meshes (its faces in HAND_CELL_M cells, one body each:
+    Bullet keeps at most 4 contact points between two bodies, too few for a hand), the object a
+    dynamic compound of V-HACD convex hulls fitted to its surface (see :func:`fitted_hulls`; where it
+    is concave a hull still bridges the hollow) with the watertight mesh's mass (uniform DENSITY)
+    and principal inertia, Coulomb `friction` (the grasp recipe's mu) between them, stepped at `dt`. Bullet's contacts are rigid:
     a grasp holds by friction against the normal impulses of its penetration recovery, so whether
-    it holds depends on how far the hand presses in (a 4 cm cube squeezed 0.5 mm from two sides is
-    held at mu 1 and slides 1-2 cm at mu 0.4); grasps that only touch the surface mostly drop.
+    it holds depends on how far the hand presses in (a 4 cm cube squeezed 0.5 mm from two sides
+    slides about 6 mm at mu 0.4 or 1 and falls at mu 0); grasps that only touch the surface mostly drop.
     """
     from scipy.spatial.transform import Rotation
 
@@ -288,14 +326,17 @@ def simulate_displacement(geom: ObjectGeometry, hand_points: np.ndarray, gravity
                                        collisionFrameOrientation=Rotation.from_matrix(to_body).as_quat().tolist(), **kw)
         body = p.createMultiBody(baseMass=geom.mass, baseCollisionShapeIndex=shape, **kw)
         hand_body = (np.asarray(hand_points, float) - geom.com) @ axes
-        hand_shape = p.createCollisionShape(p.GEOM_MESH, vertices=hand_body.tolist(),
-                                            indices=np.asarray(hand_faces, int).ravel().tolist(),
-                                            flags=p.GEOM_FORCE_CONCAVE_TRIMESH, **kw)
-        hand = p.createMultiBody(baseMass=0, baseCollisionShapeIndex=hand_shape, **kw)
+        hand_faces = np.asarray(hand_faces, int)
+        _, piece = np.unique(np.floor(hand_body[hand_faces].mean(axis=1) / HAND_CELL_M), axis=0, return_inverse=True)
+        for k in range(piece.max() + 1):  # Bullet keeps <= 4 contact points per body pair: one body per cell
+            hand_shape = p.createCollisionShape(p.GEOM_MESH, vertices=hand_body.tolist(),
+                                                indices=hand_faces[piece.ravel() == k].ravel().tolist(),
+                                                flags=p.GEOM_FORCE_CONCAVE_TRIMESH, **kw)
+            hand = p.createMultiBody(baseMass=0, baseCollisionShapeIndex=hand_shape, **kw)
+            p.changeDynamics(hand, -1, lateralFriction=1.0, restitution=0.0, collisionMargin=COLLISION_MARGIN,
+                             **kw)  # Bullet combines the two frictions as their product
         p.changeDynamics(body, -1, localInertiaDiagonal=moments.tolist(), lateralFriction=friction,
                          restitution=0.0, collisionMargin=COLLISION_MARGIN, **kw)
-        p.changeDynamics(hand, -1, lateralFriction=1.0, restitution=0.0, collisionMargin=COLLISION_MARGIN,
-                         **kw)  # Bullet combines the two frictions as their product
         p.setGravity(*(to_body @ gravity).tolist(), **kw)
         p.setTimeStep(dt, **kw)
         for _ in range(int(round(seconds / dt))):
