@@ -14,7 +14,10 @@ Checks per sample (names as reported):
   VISIBLE_TOL_M (plus one PNG step when depth comes from the PNG) of the depth map at its pixel;
   at least HAND_SHARE_MIN of the visible vertices fall on hand labels (21-24) or their 3x3
   neighbourhood, and in the object-hidden channel at least VISIBLE_MIN of the in-image vertices
-  are visible (a depth map that does not belong to the hand fails here);
+  that are not hidden behind the body are visible (a vertex is hidden when its pixel is not hand
+  and is nearer than the vertex by more than the tolerance: a hand behind its own forearm is
+  fine, a depth map that does not belong to the hand fails here, and so do vertices that are all
+  hidden while the channel shows hand pixels);
 - ``visibility``: obj_visibility_ratio == full object pixels / object-alone object pixels (1e-6);
 - ``object_mask``: IoU of the object-alone mask (never occluded) with the silhouette of the raw
   object file at obj_path, as rendered, >= OBJECT_IOU_MIN, and with the watertight mesh (when the
@@ -244,13 +247,15 @@ def _check(ds: ObManDataset, k: int, expected: dict, rep: SampleReport) -> None:
     for name in ("hand", "full"):
         d = depth[name][py, px]
         visible = (d > 0) & (np.abs(zi - d) < depth_tol[name])
-        near_hand = _dilate3(np.isin(segm[name], HAND_LABELS))[py, px]
-        frac = float(visible.mean()) if len(zi) else 0.0
+        hand_px = np.isin(segm[name], HAND_LABELS)
+        near_hand = _dilate3(hand_px)[py, px]
+        hidden = ~hand_px[py, px] & (d > 0) & (d < zi - depth_tol[name])
+        frac = float(visible.sum() / (~hidden).sum()) if (~hidden).any() else 0.0
         share = float(near_hand[visible].mean()) if visible.any() else 0.0
         rep.figures[f"hand_visible_{name}"], rep.figures[f"hand_share_{name}"] = frac, share
-        if name == "hand" and frac < VISIBLE_MIN:
-            rep.fail("hand_verts", f"channel {name}: only {frac:.1%} of the hand vertices agree with the depth map "
-                                   f"(at least {VISIBLE_MIN:.0%} expected): depth or verts_3d wrong")
+        if name == "hand" and frac < VISIBLE_MIN and (hand_px.any() or (~hidden).any()):
+            rep.fail("hand_verts", f"channel {name}: only {frac:.1%} of the unhidden hand vertices agree with the "
+                                   f"depth map (at least {VISIBLE_MIN:.0%} expected): depth or verts_3d wrong")
         elif visible.any() and share < HAND_SHARE_MIN:
             rep.fail("hand_verts", f"channel {name}: {share:.1%} of the visible hand vertices land on hand labels "
                                    f"(at least {HAND_SHARE_MIN:.0%} expected)")
