@@ -64,9 +64,9 @@ def test_shifted_coords_2d(pristine, tmp_path):
     assert {v["id"] for v in report["violations"]} == {2}
 
 
-@pytest.mark.parametrize("shift", [(0.0, 0.0, 0.03), (0.0, 0.0, -0.03)])
+@pytest.mark.parametrize("shift", [(0.0, 0.0, 0.08), (0.0, 0.0, -0.03)])
 def test_hand_vertices_moved(pristine, tmp_path, shift):
-    """verts_3d 3 cm nearer the camera (in front of every surface), or 3 cm farther (hidden behind it)."""
+    """verts_3d 8 cm nearer the camera (in front of the tilted hand box), or 3 cm farther (hidden behind it)."""
     data, shapenet = copy(pristine, tmp_path)
     edit_meta(data, 2, verts_3d=lambda m: m["verts_3d"] + np.float32(shift))
     report, ok = run(data, shapenet)
