@@ -136,7 +136,7 @@ def physics(entries: list[dict], grasps_dir: Path, model, mu: float, catalog_dir
     """Every kept grasp in PyBullet under gravity along the object frame's six axis directions."""
     from obman_gen.dataset.stats import DROP_M, object_geometry, simulate_displacement
 
-    moved, held_all = [], 0
+    moved, held_all, dropped_by = [], 0, {}
     for e in entries:
         path = Path(e["watertight_path"])
         path = path if path.is_absolute() or catalog_dir is None else catalog_dir / path
@@ -150,6 +150,9 @@ def physics(entries: list[dict], grasps_dir: Path, model, mu: float, catalog_dir
                      for d in np.vstack([np.eye(3), -np.eye(3)])]
             moved += these
             held_all += max(these) < DROP_M
+            drops = dropped_by.setdefault(e.get("category", e["class_id"]), [0, 0])
+            drops[0] += sum(x >= DROP_M for x in these)
+            drops[1] += len(these)
     if not moved:
         return
     m = np.asarray(moved) * 1e3
@@ -157,6 +160,7 @@ def physics(entries: list[dict], grasps_dir: Path, model, mu: float, catalog_dir
           f"{100 * np.mean(m >= DROP_M * 1e3):.0f}%, displacement median {np.median(m):.1f} mm mean {m.mean():.1f} mm "
           f"(drops count {DROP_M * 1e3:.0f}), under 5 mm {100 * np.mean(m < 5):.0f}%; grasps held in all six "
           f"directions {held_all}/{len(m) // 6}")
+    print("dropped per category: " + ", ".join(f"{k} {a}/{n}" for k, (a, n) in dropped_by.items()))
 
 
 if __name__ == "__main__":

@@ -16,7 +16,8 @@
 6. Squeeze (each kept grasp): closing goes on past the surface, as a grasp holds by pressing in: the
    same chain-by-chain closing, but a link stops when its vertices reach ``squeeze_mm`` inside the
    object (instead of at first contact), at a joint limit or on another finger; then re-scored. The
-   squeezed grasp replaces the touching one when it is still valid and no part lost its contact.
+   squeezed grasp replaces the touching one when it is still valid, within the bound and no part lost
+   its contact (else a squeeze to half the depth is tried).
 """
 
 from __future__ import annotations
@@ -311,11 +312,11 @@ class GraspSearch:
         q = self.close(state.R, trans, state.q)
         return self.score(state.R, trans, q, candidate, step)
 
-    def squeeze(self, g: Grasp) -> Grasp:
-        """``g`` closed further until each closing link presses ``squeeze_depth_m`` into the object
-        (or meets a joint limit or another finger), re-scored."""
+    def squeeze(self, g: Grasp, depth_m: float | None = None) -> Grasp:
+        """``g`` closed further until each closing link presses ``depth_m`` (default
+        :attr:`squeeze_depth_m`) into the object, or meets a joint limit or another finger; re-scored."""
         self.hand.set_part_transforms(self.hand.forward(g.R, g.trans, g.q))
-        q = self.close(g.R, g.trans, g.q, depth=self.squeeze_depth_m)
+        q = self.close(g.R, g.trans, g.q, depth=self.squeeze_depth_m if depth_m is None else depth_m)
         s = self.score(g.R, g.trans, q, g.candidate, g.step)
         s.squeezed = True
         return s
@@ -422,19 +423,28 @@ class GraspSearch:
         for g in ranked:
             if len(kept) == self.p.keep:
                 break
-            options = [g]
+            chosen = None
             if self.p.squeeze_mm > 0.0:
                 c1 = time.process_time()
-                s = self.squeeze(g)
+                chosen = self._kept_squeeze(g)
                 squeeze_cpu += time.process_time() - c1
-                if {c.part for c in s.contacts} >= {c.part for c in g.contacts}:
-                    options.insert(0, s)
-            for option in options:  # the squeezed grasp first, the touching one if it fails
-                if option.valid and self.exact_penetration(option) <= self.p.max_penetration_mm * 1e-3:
-                    kept.append(option)
-                    break
+            if chosen is None and g.valid and self.exact_penetration(g) <= self.p.max_penetration_mm * 1e-3:
+                chosen = g  # the touching grasp when no squeeze of it is kept
+            if chosen is not None:
+                kept.append(chosen)
         kept.sort(key=lambda g: (-g.G, g.candidate))
         return SearchResult(kept, log, time.perf_counter() - t0, time.process_time() - c0, squeeze_cpu)
+
+    def _kept_squeeze(self, g: Grasp) -> Grasp | None:
+        """The squeeze of ``g`` at the target depth, else at half of it: the first that is valid, within
+        the penetration bound (exactly) and with every part of ``g`` still in contact; or None."""
+        parts = {c.part for c in g.contacts}
+        for depth in (self.squeeze_depth_m, 0.5 * self.squeeze_depth_m):
+            s = self.squeeze(g, depth)
+            if s.valid and {c.part for c in s.contacts} >= parts \
+                    and self.exact_penetration(s) <= self.p.max_penetration_mm * 1e-3:
+                return s
+        return None
 
     def exact_penetration(self, g: Grasp) -> float:
         """Deepest skin vertex of ``g`` inside the object, m, exactly (stored in ``g.max_penetration_m``)."""
