@@ -49,7 +49,8 @@ SIM_SECONDS, SIM_DT = 1.0, 1.0 / 240.0  # PyBullet's default step
 FRICTION = 0.4  # Coulomb coefficient when the dataset's recipe has no grasp mu (the recipe's default)
 COLLISION_MARGIN = 1e-4  # m, of both shapes (Bullet: 4 cm for convex hulls, 1 mm for the hand mesh)
 VHACD_RESOLUTION = 100_000  # voxels of V-HACD (its default)
-HULLS_VERSION = 2  # of the cached decompositions (2: hull vertices fitted to the surface)
+HULLS_VERSION = 3  # of the cached decompositions (bump when they change; 1: V-HACD's own hulls)
+HULL_CELL_M = 0.004  # a fitted hull keeps one vertex per cell of this pitch (sags < 0.3 mm at 1 cm radius)
 HAND_CELL_M = 0.02  # the hand is simulated as static pieces: its faces binned on a grid of this pitch
 DROP_M = 0.05  # a simulation stops once the object is this far away and touches nothing: dropped
 SIM_SAMPLES = 500  # simulated samples at most (spread evenly)
@@ -225,10 +226,11 @@ def _pybullet():
 def fitted_hulls(obj_text: str, mesh) -> str:
     """V-HACD's hulls (an OBJ, one ``o`` block each) fitted to ``mesh``: each is re-made as the
     convex hull of the mesh vertices inside it and of its own vertices, those outside the mesh moved
-    to their closest surface point. V-HACD builds its hulls on voxels, so they stand up to about a
-    voxel outside the surface (2-4 mm for a 10-20 cm object at the default resolution) and with at
-    most 64 vertices each; a hand touching the true surface would sit that deep inside the collision
-    shape. Where the object is concave inside one hull, the fitted hull still bridges the hollow."""
+    to their closest surface point, then thinned to one vertex per HULL_CELL_M cell. V-HACD builds
+    its hulls on voxels, so they stand up to about a voxel outside the surface (2-4 mm for a 10-20
+    cm object at the default resolution): a hand touching the true surface would sit that deep
+    inside the collision shape. Where the object is concave inside one hull, the fitted hull still
+    bridges the hollow."""
     import trimesh
     from scipy.spatial import ConvexHull
 
@@ -247,6 +249,8 @@ def fitted_hulls(obj_text: str, mesh) -> str:
         planes = ConvexHull(verts[np.unique(block)]).equations
         covered = np.all(mesh.vertices @ planes[:, :3].T + planes[:, 3] <= 1e-9, axis=1)
         hull = trimesh.Trimesh(np.vstack([v, mesh.vertices[covered]])).convex_hull
+        _, one_per_cell = np.unique(np.floor(hull.vertices / HULL_CELL_M), axis=0, return_index=True)
+        hull = trimesh.Trimesh(hull.vertices[np.sort(one_per_cell)]).convex_hull  # fewer vertices: faster
         out += [f"o hull{n}"] + [f"v {x:.9g} {y:.9g} {z:.9g}" for x, y, z in hull.vertices]
         out += [f"f {a} {b} {c}" for a, b, c in hull.faces + 1 + offset]
         offset += len(hull.vertices)
