@@ -86,7 +86,7 @@ def test_simulation_rests_falls_and_holds(tmp_path, cache):
     assert S.simulate_displacement(geom, far, G, seconds=0.05, hand_faces=far_faces)[0] == pytest.approx(
         0.5 * 9.81 * 0.05 ** 2, rel=0.1)
     # squeezed 0.5 mm from both sides: friction holds it, and without friction it slides out. (Bullet's
-    # normal force here comes from its penetration recovery; at mu 0.4 the cube slides 1-2 cm first.)
+    # normal force here comes from its penetration recovery; at mu 0.4 the cube slides about 6 mm first.)
     walls, wall_faces = two_walls(0.0195)
     assert S.simulate_displacement(geom, walls, G, hand_faces=wall_faces, friction=1.0)[0] < 0.01
     assert S.simulate_displacement(geom, walls, G, hand_faces=wall_faces, friction=0.0)[0] == S.DROP_M

@@ -15,16 +15,6 @@ PARAMS = SearchParams(keep=2, candidates=10, anneal_steps=3, refine=1)
 
 
 @pytest.fixture(scope="module")
-def hand():
-    return RigidHand.from_skinning(**box_hand())
-
-
-@pytest.fixture(scope="module")
-def capsule():
-    return trimesh.creation.capsule(height=0.12, radius=0.02)
-
-
-@pytest.fixture(scope="module")
 def result(hand, capsule):
     return GraspSearch(hand, GraspObject(capsule), PARAMS).run(seed=7)
 

@@ -4,21 +4,10 @@ import numpy as np
 import pytest
 import trimesh
 
-from grasping import CHAIN_JOINTS, GraspObject, GraspSearch, RigidHand, SearchParams
+from grasping import CHAIN_JOINTS, GraspObject, GraspSearch, SearchParams
 from grasping.search import HandState
-from grasping.synthetic import box_hand
 
 SEARCH = dict(keep=2, candidates=10, anneal_steps=3, refine=1)
-
-
-@pytest.fixture(scope="module")
-def hand():
-    return RigidHand.from_skinning(**box_hand())
-
-
-@pytest.fixture(scope="module")
-def capsule():
-    return trimesh.creation.capsule(height=0.12, radius=0.02)
 
 
 @pytest.fixture(scope="module")
