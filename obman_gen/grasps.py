@@ -107,38 +107,51 @@ def grasp_one(entry: dict, hand: RigidHand, pca, params: SearchParams, seed: int
     return {**summary, "cached": False}
 
 
-_WORKER_HAND: tuple | None = None  # (RigidHand, pca) of a grasp worker process
-
-
-def _init_worker(hand_model, side) -> None:
-    global _WORKER_HAND
-    _WORKER_HAND = rigid_hand_of(hand_model, side)
-
-
-def _grasp_task(entry: dict, params: SearchParams, seed: int, out_dir: Path, catalog_dir, object_scale: float):
-    """One object in a worker process: (row, None) or (None, error message)."""
-    hand, pca = _WORKER_HAND
+def _grasp_task(entry: dict, hand: RigidHand, pca, params: SearchParams, seed: int, out_dir: Path, catalog_dir,
+                object_scale: float):
+    """One object: (row, None) or (None, error message)."""
     try:
         return grasp_one(entry, hand, pca, params, seed, out_dir, catalog_dir, object_scale), None
     except Exception as exc:  # one bad object never stops the batch; its error is recorded
         return None, f"{type(exc).__name__}: {exc}"
 
 
+_WORKER_HAND: tuple = (None, None)  # (token of the search, (RigidHand, pca)) in a worker process
+
+
+def _worker_task(token: str, hand_model, side, entry: dict, *args):
+    """``_grasp_task`` in a worker process. The hand comes with each task, not through a pool
+    initializer: a process's start-up data must stay small, or a worker that dies while starting
+    leaves the parent blocked writing it; the rigid hand is built once per search and worker."""
+    global _WORKER_HAND
+    if _WORKER_HAND[0] != token:
+        _WORKER_HAND = (token, rigid_hand_of(hand_model, side))
+    return _grasp_task(entry, *_WORKER_HAND[1], *args)
+
+
 def _search_all(entries, hand_model, side, params, seed, out_dir, catalog_dir, object_scale, workers):
     """Each entry's (row, error), in order, from ``workers`` processes or this one."""
+    import os
     from concurrent.futures import ProcessPoolExecutor
+    from concurrent.futures.process import BrokenProcessPool
     from multiprocessing import get_context
 
+    args = (params, seed, out_dir, catalog_dir, object_scale)
     if workers > 1 and len(entries) > 1:
-        with ProcessPoolExecutor(max_workers=min(workers, len(entries)), mp_context=get_context("spawn"),
-                                 initializer=_init_worker, initargs=(hand_model, side)) as pool:
-            futures = [pool.submit(_grasp_task, e, params, seed, out_dir, catalog_dir, object_scale) for e in entries]
-            for future in futures:
-                yield future.result()
+        token = os.urandom(8).hex()
+        with ProcessPoolExecutor(max_workers=min(workers, len(entries)), mp_context=get_context("spawn")) as pool:
+            futures = [pool.submit(_worker_task, token, hand_model, side, e, *args) for e in entries]
+            try:
+                for future in futures:
+                    yield future.result()
+            except BrokenProcessPool:
+                raise ObmanError("grasp search: a worker process died while starting; when a script runs "
+                                 "obman-gen, put the call under `if __name__ == \"__main__\":` (workers re-import "
+                                 "the script), or set grasp.workers = 1") from None
     else:
-        _init_worker(hand_model, side)
+        hand, pca = rigid_hand_of(hand_model, side)
         for e in entries:
-            yield _grasp_task(e, params, seed, out_dir, catalog_dir, object_scale)
+            yield _grasp_task(e, hand, pca, *args)
 
 
 def build_grasps(catalog_entries, hand_model, cfg, seed: int, out_dir, progress: bool = True,

@@ -118,9 +118,10 @@ def render_dataset(recipe: Recipe, out: Path, splits: list[str] | None = None, s
 
     ``products`` (a :class:`obman_gen.run.stages.Products`) skips the stage build, e.g. for tests.
     """
-    from obman_gen.run.stages import build_stages
+    from obman_gen.run.stages import build_stages, refuse_spawn_reimport
     from obman_gen.run.worker import run_chunk
 
+    refuse_spawn_reimport()
     t0 = time.perf_counter()
     out = Path(out)
     if (workers > 1 or scheduler) and recipe.render.threads == 0:

@@ -12,6 +12,7 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import importlib.metadata
+import multiprocessing
 import json
 import os
 from dataclasses import dataclass
@@ -109,9 +110,20 @@ def build_grasp_files(recipe: Recipe, catalog_dir: Path, entries: list[dict], ou
     return folder, summary
 
 
+def refuse_spawn_reimport() -> None:
+    """Stop a spawned worker that is re-importing the caller's script and reached a run: a script without
+    ``if __name__ == "__main__":`` would start the whole run again in every worker (and Python's process
+    pool then waits for them forever)."""
+    if getattr(multiprocessing.current_process(), "_inheriting", False):
+        raise SystemExit('obman-gen: call render_dataset / build_stages under `if __name__ == "__main__":` in your '
+                         "script; worker processes re-import it")
+
+
 def build_stages(recipe: Recipe, progress: bool = True) -> Products:
     """Everything a render of ``recipe`` needs before Blender: rigs, objects, grasps."""
     from obman_gen.models.hand import load_hand
+
+    refuse_spawn_reimport()
 
     hand = load_hand(recipe.hand.source, recipe.hand.side, recipe.hand.mano_dir or None)
     catalog_dir, entries = build_objects(recipe, progress=progress)
