@@ -148,3 +148,22 @@ def test_surreal_textures_need_the_smplh_body_and_a_uv_layout():
         load_recipe("smoke", surreal)
     with pytest.raises(RecipeError, match="needs 'body.source' = \"smplh\""):
         load_recipe("smoke", {**surreal, "textures.uv_path": str(ROOT / "README.md")})
+
+
+def test_hand_labels_follow_a_drawn_body_shape(products):
+    """With body.shape = random the rendered hand has the drawn shape: its keypoints are the rendered
+    fingertip vertices and joints that sit inside the rendered hand, not the mean-shape hand's."""
+    from scipy.spatial import cKDTree
+
+    from obman_gen.models.hand import KEYPOINT_SOURCES
+
+    s = SceneSampler(load_recipe("smoke", {"body.shape": "random"}), products)
+    tips = KEYPOINT_SOURCES >= 16
+    for i in range(3):
+        spec, _ = s.draw("train", i)
+        posed = s.pose(spec)
+        rendered = posed.body_verts[s.body.hand_vertex_ids]
+        assert np.abs(posed.keypoints[tips] - rendered[s.hand.tip_vertex_ids]).max() < 1e-9
+        assert cKDTree(rendered).query(posed.keypoints[~tips])[0].max() < 0.025
+        mean_hand = s.hand.forward(np.asarray(spec.hand.pose), None, np.asarray(spec.hand.trans))
+        assert np.abs(mean_hand.verts - rendered).max() > 0.005  # the drawn shape did change the hand

@@ -210,13 +210,14 @@ class BodyPoser:
         return body, f"motion:{path.name}:{frame}"
 
     # ------------------------------------------------------------------ geometry
-    def camera_verts(self, spec: SceneSpec) -> np.ndarray:
+    def camera_pose(self, spec: SceneSpec) -> tuple[np.ndarray, np.ndarray]:
+        """(body vertices, the grasping hand's 16 joints in MANO order), camera frame."""
         layout = self.model.pose_layout
         pose = np.asarray(spec.body.pose)
         b = layout.body_size
         out = self.model.forward(pose[:b], pose[b:b + 45], pose[b + 45:], np.asarray(spec.body.shape))
         T = np.asarray(spec.body.to_camera)
-        return out.verts @ T[:3, :3].T + T[:3, 3]
+        return out.verts @ T[:3, :3].T + T[:3, 3], out.joints[self._hand_idx] @ T[:3, :3].T + T[:3, 3]
 
     def render_mesh(self, spec: SceneSpec, verts: np.ndarray, textured: tuple | None = None):
         """The body as rendered; ``textured`` = (texture, face-corner UVs) replaces the built-in textures."""

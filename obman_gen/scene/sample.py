@@ -26,7 +26,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from obman_gen.errors import ObmanError
-from obman_gen.models.hand import KEYPOINT_NAMES, HandModel, load_hand
+from obman_gen.models.hand import KEYPOINT_NAMES, KEYPOINT_SOURCES, HandModel, load_hand
 from obman_gen.models.kinematics import matrix_to_axis_angle, rigid_alignment
 from obman_gen.recipe import Recipe
 from obman_gen.scene import appearance
@@ -188,11 +188,16 @@ class SceneSampler:
 
     # ------------------------------------------------------------------ geometry
     def pose(self, spec: SceneSpec) -> Posed:
-        hand_out = self.hand.forward(np.asarray(spec.hand.pose), None, np.asarray(spec.hand.trans))
-        body_verts = self.body.camera_verts(spec) if self.body is not None else None
-        hand_verts = hand_out.verts if body_verts is None else body_verts[self.body.hand_vertex_ids]  # as rendered
-        return Posed(hand_verts=hand_verts, hand_joints=hand_out.joints, keypoints=hand_out.keypoints,
-                     body_verts=body_verts)
+        """The labelled geometry. With a body, the hand labels are the body's hand as rendered: its
+        vertices and joints (equal to the hand model's at the mean shape; with ``body.shape = "random"``
+        the rendered hand has the drawn shape, while ``mano_pose`` describes the mean-shape hand)."""
+        if self.body is None:
+            out = self.hand.forward(np.asarray(spec.hand.pose), None, np.asarray(spec.hand.trans))
+            return Posed(hand_verts=out.verts, hand_joints=out.joints, keypoints=out.keypoints, body_verts=None)
+        body_verts, joints = self.body.camera_pose(spec)
+        hand_verts = body_verts[self.body.hand_vertex_ids]
+        keypoints = np.concatenate([joints, hand_verts[self.hand.tip_vertex_ids]])[KEYPOINT_SOURCES]
+        return Posed(hand_verts=hand_verts, hand_joints=joints, keypoints=keypoints, body_verts=body_verts)
 
     def render_scene(self, spec: SceneSpec, posed: Posed):
         from obman_gen.render.scene import PhysicalLighting, Light, RenderMesh, RenderScene, ShLighting
