@@ -95,7 +95,9 @@ class BodyConfig:
     source: str = key("anny", "Body model: the built-in Anny body, SMPL+H files, or none (hands only).",
                       choices=("anny", "smplh", "none"))
     smplh_path: str = key("", "SMPLH_*.pkl or AMASS-style model.npz (when source = smplh).", path=True)
-    shape: str = key("mean", "Body shape: the mean shape (as ObMan) or drawn from the shape space.",
+    shape: str = key("mean", "Body shape: the mean shape (as ObMan) or drawn from the shape space (then the "
+                             "rendered hand, verts_3d and coords have the drawn shape while the grasp was "
+                             "searched, and mano_pose describes, the mean-shape hand).",
                      choices=("mean", "random"))
     shape_std: float = key(1.0, "Standard deviation of drawn shape coefficients (shape = random).", lo=0.0)
     hand_match_mm: float = key(2.0, "Largest distance (mm) at rest between the hand model's vertices and the "

@@ -116,12 +116,15 @@ class BodyPoser:
             return self.model.hand_vertex_ids[self.side]
         ids, distances = self.model.hand_correspondence(self.side, hand)
         worst = float(distances.max()) * 1000.0
+        why = ""
         if worst > recipe.body.hand_match_mm:
-            raise ObmanError(
-                f"{recipe.source}: the hand model '{hand.name}' is not the hand of body '{self.name}' (its rest "
-                f"vertices lie up to {worst:.1f} mm from the body's, more than body.hand_match_mm = "
-                f"{recipe.body.hand_match_mm}): the labels would not be true of the rendered hand; with SMPL+H "
-                "use hand.source = \"mano\"")
+            why = f"its rest vertices lie up to {worst:.1f} mm from the body's, more than body.hand_match_mm"
+        elif np.unique(ids).size != ids.size:
+            why = f"{ids.size - np.unique(ids).size} of its vertices share a body vertex with another"
+        if why:
+            raise ObmanError(f"{recipe.source}: the hand model '{hand.name}' is not the hand of body '{self.name}' "
+                             f"({why}): the labels would not be true of the rendered hand; with SMPL+H use "
+                             "hand.source = \"mano\"")
         return ids
 
     def shape(self, rng: np.random.Generator) -> np.ndarray:
