@@ -73,6 +73,14 @@ def test_hand_vertices_moved(pristine, tmp_path, shift):
     assert not ok and failed_checks(report) == {"hand_verts"}
 
 
+def test_hand_vertices_of_the_other_hand(pristine, tmp_path):
+    """meta says left, the labelled pixels are the right hand's: the vertices are not the grasping hand's."""
+    data, shapenet = copy(pristine, tmp_path)
+    edit_meta(data, 2, side=lambda m: "left")
+    report, ok = run(data, shapenet)
+    assert not ok and failed_checks(report) == {"hand_verts"}
+
+
 @pytest.mark.parametrize("kind", ["release", "ours"])
 def test_unswapped_depth_keys(pristine, tmp_path, kind):
     data, shapenet = copy(pristine, tmp_path, kind)

@@ -12,12 +12,12 @@ Checks per sample (names as reported):
 - ``coords_2d``: equals project(K, cam_extr @ coords_3d) within 1e-3 px;
 - ``hand_verts``: per channel full and object-hidden, a vertex is visible when its depth is within
   VISIBLE_TOL_M (plus one PNG step when depth comes from the PNG) of the depth map at its pixel;
-  at least HAND_SHARE_MIN of the visible vertices fall on hand labels (21-24) or their 3x3
+  at least HAND_SHARE_MIN of the visible vertices fall on the grasping hand's labels or their 3x3
   neighbourhood, and in the object-hidden channel at least VISIBLE_MIN of the in-image vertices
   that are not hidden behind the body are visible (a vertex is hidden when its pixel is not hand
   and is nearer than the vertex by more than the tolerance: a hand behind its own forearm is
-  fine, a depth map that does not belong to the hand fails here, and so do vertices that are all
-  hidden while the channel shows hand pixels);
+  fine, a depth map that does not belong to the hand fails here), and at least UNHIDDEN_MIN of
+  the in-image vertices are not hidden;
 - ``visibility``: obj_visibility_ratio == full object pixels / object-alone object pixels (1e-6);
 - ``object_mask``: IoU of the object-alone mask (never occluded) with the silhouette of the raw
   object file at obj_path, as rendered, >= OBJECT_IOU_MIN, and with the watertight mesh (when the
@@ -45,7 +45,8 @@ HAND_SHARE_MIN = 0.95
 VISIBLE_MIN = 0.10
 OBJECT_IOU_MIN = 0.95  # the raw mesh at obj_path, as rendered (ours: exactly 1)
 WATERTIGHT_IOU_MIN = 0.85  # the closed mesh differs from the raw one by its offset and repairs
-HAND_LABELS = (21, 22, 23, 24)
+HAND_LABELS = {"right": (22, 24), "left": (21, 23)}  # palm, fingers of the grasping hand (meta 'side')
+UNHIDDEN_MIN = 0.25
 OBJECT_LABEL = 100
 CHECKS = ("files", "shapes", "segm", "depth", "coords_2d", "hand_verts", "visibility", "object_mask")
 
@@ -247,13 +248,17 @@ def _check(ds: ObManDataset, k: int, expected: dict, rep: SampleReport) -> None:
     for name in ("hand", "full"):
         d = depth[name][py, px]
         visible = (d > 0) & (np.abs(zi - d) < depth_tol[name])
-        hand_px = np.isin(segm[name], HAND_LABELS)
+        hand_px = np.isin(segm[name], HAND_LABELS.get(str(meta.get("side", "right")), HAND_LABELS["right"]))
         near_hand = _dilate3(hand_px)[py, px]
         hidden = ~hand_px[py, px] & (d > 0) & (d < zi - depth_tol[name])
+        unhidden = float((~hidden).mean()) if len(zi) else 0.0
         frac = float(visible.sum() / (~hidden).sum()) if (~hidden).any() else 0.0
         share = float(near_hand[visible].mean()) if visible.any() else 0.0
         rep.figures[f"hand_visible_{name}"], rep.figures[f"hand_share_{name}"] = frac, share
-        if name == "hand" and frac < VISIBLE_MIN and (hand_px.any() or (~hidden).any()):
+        if name == "hand" and unhidden < UNHIDDEN_MIN:
+            rep.fail("hand_verts", f"channel {name}: {1 - unhidden:.1%} of the hand vertices lie behind other "
+                                   f"surfaces (at most {1 - UNHIDDEN_MIN:.0%} expected): verts_3d wrong")
+        elif name == "hand" and frac < VISIBLE_MIN:
             rep.fail("hand_verts", f"channel {name}: only {frac:.1%} of the unhidden hand vertices agree with the "
                                    f"depth map (at least {VISIBLE_MIN:.0%} expected): depth or verts_3d wrong")
         elif visible.any() and share < HAND_SHARE_MIN:
