@@ -145,9 +145,9 @@ def _search_all(entries, hand_model, side, params, seed, out_dir, catalog_dir, o
                 for future in futures:
                     yield future.result()
             except BrokenProcessPool:
-                raise ObmanError("grasp search: a worker process died while starting; when a script runs "
-                                 "obman-gen, put the call under `if __name__ == \"__main__\":` (workers re-import "
-                                 "the script), or set grasp.workers = 1") from None
+                raise ObmanError("grasp search: a worker process died (while starting: when a script runs "
+                                 "obman-gen, put the call under `if __name__ == \"__main__\":`, as workers re-import "
+                                 "the script; later: out of memory? set grasp.workers lower)") from None
     else:
         hand, pca = rigid_hand_of(hand_model, side)
         for e in entries:

@@ -47,4 +47,4 @@ build_grasps(entries, hand, cfg, 5, Path({str(tmp_path / 'out')!r}), progress=Fa
 """)
     proc = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=300)
     assert proc.returncode != 0
-    assert 'put the call under `if __name__ == "__main__":`' in proc.stderr
+    assert "put the call under `if __name__ == \"__main__\":`" in proc.stderr

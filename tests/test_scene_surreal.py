@@ -20,8 +20,11 @@ def test_rgb_to_hsv_inverts_hsv_to_rgb():
                        [[0, 1, 1], [1 / 3, 1, 1], [2 / 3, 1, 1], [0, 0, 0.5]])
 
 
-def test_hue_distance_goes_round_the_circle():
-    assert hsv_distance(np.array([0.95, 0.5, 0.5]), np.array([0.05, 0.5, 0.5])) == pytest.approx(0.1)
+def test_hue_distance_goes_round_the_circle_and_fades_with_saturation():
+    near_red = hsv_distance(np.array([0.95, 0.5, 0.5]), np.array([0.05, 0.5, 0.5]))
+    assert near_red == pytest.approx(2 * 0.5 * np.sin(np.pi * 0.1))  # a chord of the saturation circle
+    assert near_red < hsv_distance(np.array([0.85, 0.5, 0.5]), np.array([0.05, 0.5, 0.5]))
+    assert hsv_distance(np.array([0.0, 0.0, 0.4]), np.array([0.5, 0.0, 0.4])) == 0.0  # greys: hue is moot
 
 
 def _write_obj(path, vt, fv, ft):
@@ -49,6 +52,12 @@ def test_uv_layout_reader_matches_faces_in_any_order_and_rotation(tmp_path):
         read_uv_layout(tmp_path / "uv.obj", np.vstack([faces, [[0, 3, 5]]]))
     with pytest.raises(ObmanError, match="has 4 faces, the body 5"):
         read_uv_layout(tmp_path / "uv.npz", np.vstack([faces, [[0, 3, 5]]]))
+    np.savez(tmp_path / "twice.npz", vt=vt, ft=np.vstack([ft, ft[:1]]), f=np.vstack([faces, faces[:1]]))
+    with pytest.raises(ObmanError, match=r"twice.npz: the UV layout lists the face with vertices \[0, 1, 2\] twice"):
+        read_uv_layout(tmp_path / "twice.npz", faces)
+    np.savez(tmp_path / "small.npz", vt=vt, ft=ft, f=faces, num_verts=5)
+    with pytest.raises(ObmanError, match="small.npz: the UV layout's mesh has 5 vertices, the body at least 6"):
+        read_uv_layout(tmp_path / "small.npz", faces)
     (tmp_path / "plain.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
     with pytest.raises(ObmanError, match="plain.obj: cannot read the UV layout"):
         read_uv_layout(tmp_path / "plain.obj", faces[:1])

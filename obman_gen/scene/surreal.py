@@ -9,10 +9,11 @@ by position (16 / 2 / 2 of every 20, as backgrounds).
 
 Hand textures (``textures.hand_dir``) are images in the same layout, black outside the hands (ObMan's
 hand scans). ObMan's matching: for the drawn body texture, the 3 hand textures of the split whose
-median HSV colour is nearest to the body texture's face colour; one of them is drawn, shifted in HSV
+colour is nearest to the body texture's face colour; one of them is drawn, shifted in HSV
 by the difference of the two colours, and pasted over the body texture where it is not black. The
 face colour is the median HSV over the texels of the head's front-facing faces (SMPL's rest pose
-faces +Z); hue is compared on the circle. Hand textures are split by sorted position: the first
+faces +Z); colours are compared in the HSV cylinder (s cos h, s sin h, v), so hue goes round the
+circle and counts as much as the colour is saturated (greys are compared by value). Hand textures are split by sorted position: the first
 tenth (at least one) test, the next tenth val, the rest train.
 """
 
@@ -56,8 +57,9 @@ def body_texture_files(folder: str | Path, split: str) -> list[Path]:
     else:
         files = folder_split(list_images(root, "textures.body_dir"), split)
     if not files:
-        raise ObmanError(f"{root}: key 'textures.body_dir' gives split '{split}' no body texture; add textures "
-                         "(a plain folder needs 20 or more images for every split to get some)")
+        how = ("its lists give it none (val takes every 4th line of the *_train.txt lists)" if lists.is_dir()
+               else "a plain folder needs 20 or more images for every split to get some")
+        raise ObmanError(f"{root}: key 'textures.body_dir' gives split '{split}' no body texture: {how}")
     return files
 
 
@@ -82,8 +84,10 @@ def read_uv_layout(path: str | Path, faces: np.ndarray) -> np.ndarray:
             with np.load(path) as data:
                 vt, ft = np.asarray(data["vt"], float), np.asarray(data["ft"], np.int64)
                 fv = np.asarray(data["f"], np.int64) if "f" in data.files else None
+                num_verts = int(data["num_verts"]) if "num_verts" in data.files else None
         else:
             vt, ft, fv = _read_obj_uvs(path)
+            num_verts = None
     except (OSError, KeyError, ValueError) as e:
         raise ObmanError(f"{path}: cannot read the UV layout ({e}); key 'textures.uv_path' needs an OBJ with "
                          "vt and f v/vt lines, or an npz with vt and ft") from None
@@ -91,6 +95,10 @@ def read_uv_layout(path: str | Path, faces: np.ndarray) -> np.ndarray:
         raise ObmanError(f"{path}: the UV layout needs triangles (ft of shape (F, 3)) and 2D texture coordinates")
     if ft.min() < 0 or ft.max() >= len(vt):
         raise ObmanError(f"{path}: a face refers to a texture coordinate that does not exist")
+    body_verts = int(np.asarray(faces).max()) + 1
+    if num_verts is not None and num_verts < body_verts:
+        raise ObmanError(f"{path}: the UV layout's mesh has {num_verts} vertices, the body at least {body_verts}; "
+                         "it must be the layout of the body model's topology (SMPL: 6890 vertices)")
     if fv is not None:
         ft = _match_faces(path, faces, fv, ft)
     elif len(ft) != len(faces):
@@ -120,7 +128,11 @@ def _read_obj_uvs(path: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 def _match_faces(path: Path, faces: np.ndarray, fv: np.ndarray, ft: np.ndarray) -> np.ndarray:
     """``ft`` reordered to ``faces``: the file's face with the same vertices, corners rotated to match."""
-    index = {tuple(sorted(f)): k for k, f in enumerate(fv.tolist())}
+    index = {}
+    for k, f in enumerate(fv.tolist()):
+        if index.setdefault(tuple(sorted(f)), k) != k:
+            raise ObmanError(f"{path}: the UV layout lists the face with vertices {f} twice (faces "
+                             f"{index[tuple(sorted(f))]} and {k}); give one texture triangle per face")
     out = np.empty((len(faces), 3), np.int64)
     for i, f in enumerate(np.asarray(faces).tolist()):
         k = index.get(tuple(sorted(f)))
@@ -144,18 +156,24 @@ def rgb_to_hsv(rgb: np.ndarray) -> np.ndarray:
 
 
 def median_hsv(rgb: np.ndarray) -> np.ndarray:
-    """A colour summary of pixels (N, 3) in [0, 1]: circular mean hue, median saturation and value."""
+    """A colour summary of pixels (N, 3) in [0, 1]: the circular mean hue (weighted by saturation, as
+    the hue of a grey pixel means nothing), the median saturation and value."""
     hsv = rgb_to_hsv(rgb)
     angle = 2 * np.pi * hsv[:, 0]
-    hue = (np.arctan2(np.sin(angle).mean(), np.cos(angle).mean()) / (2 * np.pi)) % 1.0
+    weight = hsv[:, 1] + 1e-12
+    hue = (np.arctan2((weight * np.sin(angle)).sum(), (weight * np.cos(angle)).sum()) / (2 * np.pi)) % 1.0
     return np.array([hue, np.median(hsv[:, 1]), np.median(hsv[:, 2])])
 
 
 def hsv_distance(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Euclidean distance in HSV with hue on the circle (hue difference at most 0.5)."""
-    d = np.abs(np.asarray(a, float) - np.asarray(b, float))
-    d[..., 0] = np.minimum(d[..., 0], 1.0 - d[..., 0])
-    return np.sqrt((d**2).sum(-1))
+    """Distance between HSV colours in the HSV cylinder (s cos h, s sin h, v): hue goes round the
+    circle and counts in proportion to saturation, so greys are compared by value alone."""
+    def cylinder(c):
+        c = np.asarray(c, float)
+        angle = 2 * np.pi * c[..., 0]
+        return np.stack([c[..., 1] * np.cos(angle), c[..., 1] * np.sin(angle), c[..., 2]], -1)
+
+    return np.linalg.norm(cylinder(a) - cylinder(b), axis=-1)
 
 
 def shift_hsv(rgb: np.ndarray, shift: np.ndarray) -> np.ndarray:
@@ -249,10 +267,11 @@ class SurrealTextures:
         body = read_image(body_texture)
         if hand_texture:
             hand = read_image(hand_texture)
+            inside = (hand * 255).max(-1) > BLACK  # decided at the texture's own size
             if hand.shape != body.shape:
                 size = (body.shape[1], body.shape[0])
                 hand = np.asarray(Image.fromarray(np.round(hand * 255).astype(np.uint8)).resize(size, Image.BILINEAR),
                                   float) / 255.0
-            inside = (hand * 255).max(-1) > BLACK
+                inside = np.asarray(Image.fromarray(inside).resize(size, Image.NEAREST), bool)
             body[inside] = shift_hsv(hand[inside], shift)
         return np.round(body * 255).astype(np.uint8), self.face_uv
