@@ -114,6 +114,7 @@ def refuse_spawn_reimport() -> None:
     """Stop a spawned worker that is re-importing the caller's script and reached a run: a script without
     ``if __name__ == "__main__":`` would start the whole run again in every worker (and Python's process
     pool then waits for them forever)."""
+    # CPython's spawn sets the (private) _inheriting flag while a child imports the parent's main module.
     if getattr(multiprocessing.current_process(), "_inheriting", False):
         raise SystemExit('obman-gen: call render_dataset / build_stages under `if __name__ == "__main__":` in your '
                          "script; worker processes re-import it")
