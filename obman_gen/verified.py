@@ -106,6 +106,15 @@ def read_checked(path: str | Path, remedy: str = "") -> bytes:
     return Path(path).read_bytes()
 
 
+def content_sha256(path: str | Path) -> str:
+    """The sha256 of ``path`` as its record states it (the product is checked against it when read),
+    else of its bytes."""
+    try:
+        return record_path(path).read_text().split()[0]
+    except (OSError, IndexError, UnicodeDecodeError):
+        return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
 def discard(path: str | Path) -> None:
     """Delete a product and its record."""
     for p in (Path(path), record_path(path)):

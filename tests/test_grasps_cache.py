@@ -57,7 +57,7 @@ def test_a_damaged_grasp_file_is_never_rendered(grasped, tmp_path):
     damage(root / "grasps" / "02876657_cap1.json", "truncated")
     path = root / "grasps" / "02876657_cap1.json"
     with pytest.raises(ObmanError, match=rf"^{path}: corrupt cache product \(.*obman-gen grasp --recipe R"):
-        check_built_grasps(root / "grasps", root, load_catalog(root))
+        check_built_grasps(root / "grasps", root, load_catalog(root), "right")
     with pytest.raises(ObmanError, match=rf"^{path}: corrupt cache product"):
         _objects_with_grasps(root / "catalog.jsonl", root / "grasps")
 

@@ -60,7 +60,34 @@ def test_render_uses_products_built_earlier(built, tmp_path):
     for path in metas:
         assert Path(pickle.loads(path.read_bytes())["obj_path"]).is_relative_to(objects)
     recorded = json.loads((tmp_path / "dataset.json").read_text())["products"]
+    content = recorded.pop("content")
     assert recorded == {"objects": str(objects), "catalog": str(objects / "catalog.jsonl"), "grasps": str(grasps)}
+    assert content == Products(objects, grasps).content()
+
+    # Resuming with a copy of the same grasps is the same dataset; with grasps that differ it is refused.
+    copy, other = tmp_path / "grasps-copy", tmp_path / "grasps-other"
+    shutil.copytree(grasps, copy)
+    shutil.copytree(grasps, other)
+    res = obman_gen("render", "--recipe", "smoke", *TINY, "--objects", objects, "--grasps", copy, "--out", tmp_path)
+    assert res.exit_code == 0 and "written 0" in res.output, res.output
+    changed = edit_first_grasp(other, G=123.0)
+    res = obman_gen("render", "--recipe", "smoke", *TINY, "--objects", objects, "--grasps", other, "--out", tmp_path)
+    one_line_error(res, str(tmp_path), "other grasps", f"--grasps {copy}", "new --out")
+    assert changed.is_file() and len(list((tmp_path / "train" / "meta").glob("*.pkl"))) == len(metas)
+
+
+def edit_first_grasp(folder: Path, **changes) -> Path:
+    """Change the first grasp of the first grasp file in ``folder`` and re-record its hash (a genuine,
+    different product, not a corrupt one); returns the file."""
+    from obman_gen.verified import seal
+
+    path = sorted(p for p in folder.glob("*.json") if not p.name.endswith(".stats.json")
+                  and p.name != "grasp_errors.json")[0]
+    data = json.loads(path.read_text())
+    data["grasps"][0].update(changes)
+    path.write_text(json.dumps(data))
+    seal(path)
+    return path
 
 
 def one_line_error(res, *words: str) -> None:
@@ -89,6 +116,11 @@ def test_bad_product_folders_give_one_line_errors(built, tmp_path):
 
     write_catalog(rejected, [replace(e, status="rejected") for e in load_catalog(objects)])
     one_line_error(obman_gen(*render, "--objects", rejected), "no usable object")
+    left = tmp_path / "left"
+    shutil.copytree(grasps, left)
+    path = edit_first_grasp(left, side="left")
+    one_line_error(obman_gen(*render, "--objects", objects, "--grasps", left), str(path), "left hand",
+                   "hand.side is 'right'")
 
 
 def test_grasps_for_a_catalog_built_apart_are_keyed_by_its_content(built, tmp_path):
@@ -132,4 +164,6 @@ def test_a_copied_cache_is_used_where_it_is(tmp_path, monkeypatch):
         for key in ("obj_path", "obj_watertight_path"):
             assert Path(meta[key]).is_relative_to(new) and Path(meta[key]).is_file(), meta[key]
     recorded = json.loads((tmp_path / "second" / "dataset.json").read_text())["products"]
+    content = recorded.pop("content")
     assert all(Path(p).is_relative_to(new) for p in recorded.values())
+    assert content == json.loads((tmp_path / "first" / "dataset.json").read_text())["products"]["content"]

@@ -26,6 +26,7 @@ from obman_gen.run.shards import chunks, shard_indices
 from obman_gen.run.stages import Products, build_stages, refuse_spawn_reimport
 from obman_gen.run.store import (
     atomic_write_json,
+    check_same_products,
     check_same_recipe,
     check_writable,
     count_split,
@@ -77,7 +78,7 @@ def todo(recipe: Recipe, out: Path, splits: list[str], shard: int, num_shards: i
     return items, done
 
 
-def write_manifest(recipe: Recipe, out: Path, products: Products) -> None:
+def write_manifest(recipe: Recipe, out: Path, products: Products, content: dict) -> None:
     """dataset.json: recipe, versions, stage products, seeds, counts, camera and label conventions
     (rewritten whole)."""
     from obman_gen.scene.camera import CAM_EXTR, intrinsics
@@ -90,7 +91,7 @@ def write_manifest(recipe: Recipe, out: Path, products: Products) -> None:
         "recipe": recipe.to_dict(),
         "recipe_source": recipe.source,
         "recipe_fingerprint": recipe_fingerprint(recipe),
-        "products": products.record(),
+        "products": {**products.record(), "content": content},
         "render": dict(zip(("samples", "denoise"), recipe.colour_quality()),
                        full_pass="composited" if recipe.lighting.mode == "sh" else "rendered"),
         "seeds": {"recipe_seed": recipe.dataset.seed,
@@ -133,7 +134,9 @@ def render_dataset(recipe: Recipe, out: Path, splits: list[str] | None = None, s
     if products is not None and (objects is not None or grasps is not None):
         raise ValueError("render_dataset: give products, or objects / grasps, not both")
     products = products or build_stages(recipe, progress=progress, objects=objects, grasps=grasps)
-    write_manifest(recipe, out, products)
+    content = products.content()
+    check_same_products(out, content)
+    write_manifest(recipe, out, products, content)
     items, done = todo(recipe, out, splits, shard, num_shards)
     summary = Summary(skipped=done, stale_removed=sum(remove_stale_tmp_dirs(out / s) for s in splits))
     bar = tqdm(total=len(items), desc=f"render {recipe.dataset.name} shard {shard}/{num_shards}", unit="sample",
@@ -153,10 +156,10 @@ def render_dataset(recipe: Recipe, out: Path, splits: list[str] | None = None, s
                     bar.update()
     except BaseException as first:
         bar.close()
-        _report_first_error(first, recipe, out, products, published(out, splits) - published_before)
+        _report_first_error(first, recipe, out, products, content, published(out, splits) - published_before)
         raise
     bar.close()
-    write_manifest(recipe, out, products)
+    write_manifest(recipe, out, products, content)
     summary.seconds = time.perf_counter() - t0
     return summary
 
@@ -166,11 +169,12 @@ def published(out: Path, splits: list[str]) -> int:
     return sum(count_split(out, s)["written"] for s in splits)
 
 
-def _report_first_error(first: BaseException, recipe: Recipe, out: Path, products, count: int) -> None:
+def _report_first_error(first: BaseException, recipe: Recipe, out: Path, products, content: dict,
+                        count: int) -> None:
     """After the run stopped on ``first``: bring dataset.json up to date if the disk lets us (a second
     failure, e.g. the same full disk, must not replace the first), and say what was published."""
     try:
-        write_manifest(recipe, out, products)
+        write_manifest(recipe, out, products, content)
     except Exception:  # noqa: BLE001  the first error is the one to report
         pass
     if isinstance(first, ObmanError):

@@ -4,7 +4,10 @@
 
 from __future__ import annotations
 
+import dataclasses
+import hashlib
 import importlib.metadata
+import json
 import multiprocessing
 import os
 from dataclasses import dataclass, field
@@ -17,7 +20,7 @@ from obman_gen.objects.catalog import CatalogEntry, load_catalog
 from obman_gen.paths import grasps_dir, objects_dir
 from obman_gen.recipe import Recipe
 from obman_gen.run.backgrounds import build_backgrounds, uses_rooms
-from obman_gen.verified import read_verified
+from obman_gen.verified import content_sha256, read_verified
 
 
 @dataclass(frozen=True)
@@ -45,6 +48,24 @@ class Products:
         if self.backgrounds is not None:
             out["backgrounds"] = str(self.backgrounds)
         return out
+
+    def content(self) -> dict:
+        """Digests of what the catalog and the grasp folder hold, not of where they are: a copied cache,
+        or the same products built on another node of a cluster, has the same ones. An entry counts
+        without its paths and build time, with its watertight mesh's and grasp file's sha256 and its
+        textures' names and sizes."""
+        objects, grasps = hashlib.sha256(), hashlib.sha256()
+        for e in sorted(load_catalog(self.catalog), key=lambda e: (e.class_id, e.id)):
+            row = {k: v for k, v in dataclasses.asdict(e).items()
+                   if k not in ("raw_path", "watertight_path", "textures", "seconds", "error")}
+            row["textures"] = [[Path(t).name, Path(t).stat().st_size if Path(t).is_file() else None]
+                               for t in e.textures]
+            row["mesh"] = content_sha256(e.watertight_path) if e.status == "ok" else None
+            objects.update(json.dumps(row, sort_keys=True).encode() + b"\n")
+            path = grasp_file(self.grasps, e.class_id, e.id)
+            if e.status == "ok" and path.is_file():
+                grasps.update(f"{path.name} {content_sha256(path)}\n".encode())
+        return {"objects": objects.hexdigest(), "grasps": grasps.hexdigest()}
 
 
 def versions() -> dict:
@@ -106,9 +127,9 @@ def built_objects(folder: Path) -> list[CatalogEntry]:
     return entries
 
 
-def check_built_grasps(folder: Path, objects: Path, entries: list[CatalogEntry]) -> None:
+def check_built_grasps(folder: Path, objects: Path, entries: list[CatalogEntry], side: str) -> None:
     """Refuse a grasp folder built earlier (``grasp --out``) that holds no grasp file for the catalog,
-    or a grasp file that does not match its size and hash record."""
+    a grasp file that does not match its size and hash record, or grasps of the other hand than ``side``."""
     folder = Path(folder)
     command = f"`obman-gen grasp --recipe R --objects {objects} --out {folder}`"
     hint = f"build them with {command}"
@@ -119,7 +140,14 @@ def check_built_grasps(folder: Path, objects: Path, entries: list[CatalogEntry])
         raise ObmanError(f"--grasps {folder}: no grasp file for any object of the catalog {objects / CATALOG_FILE} "
                          f"(grasps made for other objects?); {hint}")
     for path in present:
-        read_verified(path, remedy=f"rebuild it with {command} (redoes only what fails)")
+        data = read_verified(path, remedy=f"rebuild it with {command} (redoes only what fails)")
+        try:
+            sides = {g.get("side") for g in json.loads(data).get("grasps", [])}
+        except (ValueError, AttributeError):
+            raise ObmanError(f"--grasps {folder}: {path} is not a grasp file; {hint}") from None
+        if sides - {side}:
+            raise ObmanError(f"--grasps {folder}: {path} holds grasps of the {'/'.join(sorted(map(str, sides - {side})))}"
+                             f" hand, the recipe's hand.side is {side!r}; {hint} for this recipe")
 
 
 def refuse_spawn_reimport() -> None:
@@ -152,7 +180,7 @@ def build_stages(recipe: Recipe, progress: bool = True, objects: Path | None = N
     if grasps is None:
         grasps, _ = build_grasp_files(recipe, objects, entries, out, progress=progress)
     else:
-        check_built_grasps(grasps, objects, entries)
+        check_built_grasps(grasps, objects, entries, hand.side)
     backgrounds = build_backgrounds(recipe, progress=progress) if uses_rooms(recipe) else None
     hand_info = {"model": hand.name, "side": hand.side, "num_verts": int(hand.num_verts),
                  "faces": hand.faces.tolist(), "tip_vertex_ids": hand.tip_vertex_ids.tolist()}

@@ -71,15 +71,33 @@ def recipe_fingerprint(recipe: Recipe) -> str:
     return hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()
 
 
-def check_same_recipe(out: Path, fingerprint: str) -> None:
-    """Refuse to mix two recipes in one dataset folder."""
+def _manifest(out: Path) -> dict:
+    """dataset.json of ``out`` ({} when there is none yet)."""
     manifest = out / MANIFEST
     if not manifest.exists():
-        return
+        return {}
     try:
-        old = json.loads(manifest.read_text()).get("recipe_fingerprint")
+        return json.loads(manifest.read_text())
     except (OSError, ValueError):
         raise ObmanError(f"{manifest}: unreadable manifest; delete it (it is rebuilt) and rerun") from None
+
+
+def check_same_recipe(out: Path, fingerprint: str) -> None:
+    """Refuse to mix two recipes in one dataset folder."""
+    old = _manifest(out).get("recipe_fingerprint")
     if old and old != fingerprint:
         raise ObmanError(f"{out}: holds a dataset of another recipe (fingerprint {old[:12]} != {fingerprint[:12]}); "
                          "use a new --out or the recipe it was made with")
+
+
+def check_same_products(out: Path, content: dict) -> None:
+    """Refuse to add samples to a dataset whose published samples were made from other objects or grasps
+    (``content``: :meth:`obman_gen.run.stages.Products.content`; a dataset without samples takes any)."""
+    recorded = _manifest(out).get("products", {})
+    changed = [k for k in ("objects", "grasps") if recorded.get("content", {}).get(k, content[k]) != content[k]]
+    if not changed or not any(count_split(out, s)["written"] for s in SPLITS):
+        return
+    where = ", ".join(f"--{k} {recorded.get(k, '?')}" for k in changed)
+    raise ObmanError(f"{out}: its samples were made from other {' and '.join(changed)} than this run's (content digest "
+                     f"{recorded['content'][changed[0]][:12]} != {content[changed[0]][:12]}); rerun with the products "
+                     f"it was made with ({where}, as dataset.json records them) or use a new --out")
