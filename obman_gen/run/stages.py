@@ -145,9 +145,10 @@ def check_built_grasps(folder: Path, objects: Path, entries: list[CatalogEntry],
             sides = {g.get("side") for g in json.loads(data).get("grasps", [])}
         except (ValueError, AttributeError):
             raise ObmanError(f"--grasps {folder}: {path} is not a grasp file; {hint}") from None
-        if sides - {side}:
-            raise ObmanError(f"--grasps {folder}: {path} holds grasps of the {'/'.join(sorted(map(str, sides - {side})))}"
-                             f" hand, the recipe's hand.side is {side!r}; {hint} for this recipe")
+        other = "/".join(sorted(map(str, sides - {side})))
+        if other:
+            raise ObmanError(f"--grasps {folder}: {path} holds grasps of the {other} hand, the recipe's hand.side "
+                             f"is {side!r}; {hint} for this recipe")
 
 
 def refuse_spawn_reimport() -> None:
