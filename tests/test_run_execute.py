@@ -38,6 +38,7 @@ def test_the_first_error_is_reported_with_what_was_published(monkeypatch, tmp_pa
                          "or fix permissions and rerun (nothing half-written was published)")
 
     monkeypatch.setattr(os, "fsync", fsync)
+    monkeypatch.setattr(Products, "content", lambda self: {"objects": "o", "grasps": "g"})  # no catalog on disk
     monkeypatch.setattr(execute, "run_chunk", run_chunk)
     with pytest.raises(ObmanError) as info:
         execute.render_dataset(recipe, tmp_path, ["train"], progress=False, products=products)
