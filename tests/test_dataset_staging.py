@@ -138,7 +138,7 @@ def test_only_staging_folders_are_touched_and_links_not_followed(tmp_path):
     assert published_bytes(split) == before
 
 
-def test_a_render_run_removes_dead_staging_folders_first(tmp_path):
+def test_a_render_run_removes_dead_staging_folders_first(tmp_path, monkeypatch):
     from obman_gen.recipe import load_recipe
     from obman_gen.run.execute import render_dataset
     from obman_gen.run.stages import Products
@@ -148,6 +148,7 @@ def test_a_render_run_removes_dead_staging_folders_first(tmp_path):
     for d in (dead, live):
         d.mkdir(parents=True)
     recipe = load_recipe("smoke", {"dataset.train": 0, "dataset.val": 0, "dataset.test": 0})
+    monkeypatch.setattr(Products, "content", lambda self: {"objects": "o", "grasps": "g"})  # no catalog on disk
     summary = render_dataset(recipe, tmp_path, ["train"], progress=False,
                              products=Products(tmp_path / "unused", tmp_path / "unused"))
     assert not dead.exists() and live.exists()
