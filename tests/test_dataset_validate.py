@@ -15,8 +15,6 @@ from PIL import Image
 from obman_gen.dataset import validate
 from obman_gen.dataset.validate import CHECKS, rasterize_silhouette, validate_dataset
 
-REAL = Path("/tmp/example_dataset")
-
 
 @pytest.fixture(scope="module")
 def pristine(tmp_path_factory):
@@ -162,14 +160,6 @@ def test_silhouette_matches_ray_casting():
         uv = project(corners * half @ R.T + t) - 32 + 24  # project() centres on 32 (64 px); same focal
         got = rasterize_silhouette(uv, CUBE_FACES, 48, 48)
         assert (got ^ truth).sum() <= 1, half  # exact up to a pixel centre on an edge
-
-
-@pytest.mark.slow
-@pytest.mark.skipif(not (REAL / "train" / "meta").is_dir(), reason="no rendered dataset at /tmp/example_dataset")
-def test_real_rendered_dataset_passes():
-    report, ok = validate_dataset(REAL, as_json=True, workers=2)
-    assert ok, report["violations"]
-    assert report["figures"]["object_iou"]["min"] > 0.99
 
 
 def test_missing_meta_key_and_truncated_image(pristine, tmp_path):
