@@ -6,6 +6,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import trimesh
+from helpers.damage import MODES, assert_warned, damage
 from PIL import Image
 
 from obman_gen.objects import build_catalog, load_catalog, write_procedural_shapenet
@@ -81,6 +82,25 @@ def test_deterministic_and_seeded(tmp_path):
         assert pa.relative_to(tmp_path / "a") == pb.relative_to(tmp_path / "b")
         assert pa.read_bytes() == pb.read_bytes()
         assert pa.read_bytes() != pc.read_bytes()
+
+
+@pytest.mark.parametrize("how", MODES)
+def test_a_damaged_model_is_written_again(tmp_path, capsys, how):
+    """A model file that no longer matches its record (a killed write, a damaged copy) is regenerated,
+    byte for byte as first written, with one warning line naming it; an intact model is kept."""
+    mug, knife = write_procedural_shapenet(tmp_path, ("mug", "knife"), 1, seed=5)
+    first = {p: p.read_bytes() for p in mug.parent.parent.rglob("*") if p.is_file()}
+    kept = knife.stat().st_mtime_ns
+    image = next((mug.parent.parent / "images").iterdir(), mug)
+    target = {"truncated": mug, "bit-flipped": image, "emptied": mug.with_suffix(".mtl"), "unrecorded": mug,
+              "deleted": mug.with_suffix(".json")}[how]
+    damage(target, how)
+    capsys.readouterr()
+    write_procedural_shapenet(tmp_path, ("mug", "knife"), 1, seed=5)
+    if how != "deleted":
+        assert_warned(capsys, target, how)
+    assert {p: p.read_bytes() for p in mug.parent.parent.rglob("*") if p.is_file()} == first
+    assert knife.stat().st_mtime_ns == kept
 
 
 def test_variety_within_a_category(tmp_path):
