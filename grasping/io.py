@@ -70,28 +70,71 @@ def write_object_grasps(path: Path, object_cat: str, object_id: str, object_scal
                              "grasps": records})
 
 
-def _normalised(g: dict) -> dict:
-    """A grasp of any of the three formats as {mano_pose (48,), mano_trans (3,), G, epsilon, volume, ...}."""
-    trans = np.asarray(g["mano_trans"], float).reshape(-1)
-    if trans.shape != (3,):
-        raise ValueError(f"mano_trans must hold 3 numbers, got {g['mano_trans']!r}")
-    pose = np.asarray(g["mano_pose"], float)
-    if pose.shape != (48,):
-        raise ValueError(f"mano_pose must hold 48 numbers, got {pose.shape}")
+MAX_TRANS_M = 10.0  # a wrist farther than this from the object's origin is no grasp (values are in metres)
+
+
+def _numbers(value, n: int, name: str) -> np.ndarray:
+    try:
+        a = np.asarray(value, float).reshape(-1)
+    except (TypeError, ValueError, OverflowError):
+        raise ValueError(f"{name} must hold {n} numbers, got {str(value)[:60]}") from None
+    if a.shape != (n,):
+        raise ValueError(f"{name} must hold {n} numbers, got {a.size}")
+    if not np.isfinite(a).all():
+        raise ValueError(f"{name} holds a non-finite number")
+    return a
+
+
+def _normalised(g) -> dict:
+    """A grasp of any of the three formats as {mano_pose (48,), mano_trans (3,), G, epsilon, volume, ...},
+    checked: finite numbers of the right counts, a wrist within MAX_TRANS_M, a known side."""
+    if not isinstance(g, dict):
+        raise ValueError(f"a grasp must be an object, got {type(g).__name__}")
+    for key in ("mano_pose", "mano_trans"):
+        if key not in g:
+            raise ValueError(f"key {key!r} missing")
+    trans = _numbers(g["mano_trans"], 3, "mano_trans")
+    if np.linalg.norm(trans) > MAX_TRANS_M:
+        raise ValueError(f"mano_trans {trans.tolist()} is more than {MAX_TRANS_M} m from the object (not metres?)")
+    pose = _numbers(g["mano_pose"], 48, "mano_pose")
+    if g.get("side", "right") not in ("right", "left"):
+        raise ValueError(f"side must be 'right' or 'left', got {g['side']!r}")
     out = {k: v for k, v in g.items() if k not in ("mano_pose", "mano_trans")}
     out["mano_pose"] = pose
     out["mano_trans"] = trans
     out.setdefault("G", g.get("quality"))
+    for key in ("G", "epsilon", "volume"):
+        if key in out and not isinstance(out[key], bool):
+            out[key] = float(_numbers(out[key], 1, key)[0])
     return out
+
+
+def parse_object_grasps(text: str | bytes, where: str) -> dict:
+    """A grasp file's content (ours or ObMan's released wrapper), checked grasp by grasp; ValueError
+    naming ``where`` and the grasp when it is not one."""
+    try:
+        data = json.loads(text)
+    except (ValueError, UnicodeDecodeError) as exc:
+        raise ValueError(f"{where}: not JSON ({exc})") from None
+    if not isinstance(data, dict):
+        raise ValueError(f"{where}: not a grasp file (a JSON object with object_cat, object_id, object_scale, grasps)")
+    for key in ("object_cat", "object_id", "object_scale", "grasps"):
+        if key not in data:
+            raise ValueError(f"{where}: not a grasp file, key {key!r} missing")
+    if not isinstance(data["grasps"], list):
+        raise ValueError(f"{where}: 'grasps' must be a list")
+    grasps = []
+    for k, g in enumerate(data["grasps"]):
+        try:
+            grasps.append(_normalised(g))
+        except ValueError as exc:
+            raise ValueError(f"{where}: grasp {k}: {exc}") from None
+    return {**data, "grasps": grasps}
 
 
 def read_object_grasps(path: Path) -> dict:
     """Our files and ObMan's released ones (nested ``mano_trans``, ``quality`` for G)."""
-    data = json.loads(Path(path).read_text())
-    for key in ("object_cat", "object_id", "object_scale", "grasps"):
-        if key not in data:
-            raise ValueError(f"{path}: not a grasp file, key {key!r} missing")
-    return {**data, "grasps": [_normalised(g) for g in data["grasps"]]}
+    return parse_object_grasps(Path(path).read_bytes(), str(path))
 
 
 def _swap_ring_pinky(link: str) -> str:

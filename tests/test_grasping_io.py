@@ -4,8 +4,16 @@ import json
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
-from grasping.io import GRASP_FIELDS, read_mano_grasp_json, read_object_grasps, write_object_grasps
+from grasping.io import (
+    GRASP_FIELDS,
+    parse_object_grasps,
+    read_mano_grasp_json,
+    read_object_grasps,
+    write_object_grasps,
+)
 
 
 def record(G, seed=1):
@@ -44,6 +52,47 @@ def test_rejects_a_file_that_is_not_a_grasp_file(tmp_path):
     path.write_text(json.dumps({"grasps": []}))
     with pytest.raises(ValueError, match="object_cat"):
         read_object_grasps(path)
+
+
+def wrapper(*grasps) -> str:
+    return json.dumps({"object_cat": "02876657", "object_id": "abc", "object_scale": 1.0, "grasps": list(grasps)})
+
+
+@pytest.mark.parametrize("change, words", [
+    ({"mano_pose": [0.0] * 45}, "mano_pose must hold 48 numbers, got 45"),
+    ({"mano_pose": [float("nan")] * 48}, "mano_pose holds a non-finite number"),
+    ({"mano_trans": [0.0, "x", 0.0]}, "mano_trans must hold 3 numbers"),
+    ({"mano_trans": [100.0, 0.0, 0.0]}, "not metres?"),
+    ({"side": "both"}, "side must be 'right' or 'left'"),
+    ({"G": "high"}, "G must hold 1 numbers"),
+    ({"mano_trans": None}, "mano_trans must hold 3 numbers"),
+])
+def test_a_grasp_that_is_not_one_is_refused_naming_file_and_grasp(change, words):
+    text = wrapper(record(1.0), {**record(0.5), **change})
+    with pytest.raises(ValueError, match=r"^f\.json: grasp 1: ") as info:
+        parse_object_grasps(text, "f.json")
+    assert words in str(info.value)
+
+
+JSON = st.recursive(st.none() | st.booleans() | st.floats() | st.integers() | st.text(max_size=4),
+                    lambda inner: st.lists(inner, max_size=4) | st.dictionaries(st.text(max_size=8), inner, max_size=5),
+                    max_leaves=20)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.one_of(JSON, st.builds(lambda g: json.loads(wrapper(g)), JSON),
+                 st.builds(lambda g, k, v: json.loads(wrapper({**record(1.0), k: v})),
+                           JSON, st.sampled_from(["mano_pose", "mano_trans", "side", "G", "epsilon"]), JSON)))
+def test_any_json_is_a_checked_grasp_file_or_a_value_error(value):
+    """Whatever a file holds, the parser returns grasps of the documented shapes or raises ValueError."""
+    try:
+        data = parse_object_grasps(json.dumps(value), "f.json")
+    except ValueError as exc:
+        assert str(exc).startswith("f.json: ")
+        return
+    for g in data["grasps"]:
+        assert g["mano_pose"].shape == (48,) and np.isfinite(g["mano_pose"]).all()
+        assert g["mano_trans"].shape == (3,) and np.isfinite(g["mano_trans"]).all()
 
 
 def test_mano_grasp_ring_and_pinky_are_swapped_back(tmp_path):

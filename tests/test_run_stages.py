@@ -121,6 +121,11 @@ def test_bad_product_folders_give_one_line_errors(built, tmp_path):
     path = edit_first_grasp(left, side="left")
     one_line_error(obman_gen(*render, "--objects", objects, "--grasps", left), str(path), "left hand",
                    "hand.side is 'right'")
+    nan = tmp_path / "nan"
+    shutil.copytree(grasps, nan)
+    path = edit_first_grasp(nan, mano_trans=[0.0, float("nan"), 0.0])
+    one_line_error(obman_gen(*render, "--objects", objects, "--grasps", nan), f"{path}: grasp 0: mano_trans holds a "
+                   "non-finite number", "obman-gen grasp")
 
 
 def test_grasps_for_a_catalog_built_apart_are_keyed_by_its_content(built, tmp_path):

@@ -13,6 +13,7 @@ import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from grasping.io import parse_object_grasps
 from obman_gen import __version__
 from obman_gen.errors import ObmanError
 from obman_gen.format import CATALOG_FILE, grasp_file
@@ -142,9 +143,9 @@ def check_built_grasps(folder: Path, objects: Path, entries: list[CatalogEntry],
     for path in present:
         data = read_verified(path, remedy=f"rebuild it with {command} (redoes only what fails)")
         try:
-            sides = {g.get("side") for g in json.loads(data).get("grasps", [])}
-        except (ValueError, AttributeError):
-            raise ObmanError(f"--grasps {folder}: {path} is not a grasp file; {hint}") from None
+            sides = {g.get("side") for g in parse_object_grasps(data, str(path))["grasps"]}
+        except ValueError as exc:
+            raise ObmanError(f"--grasps {folder}: {exc}; {hint}") from None
         other = "/".join(sorted(map(str, sides - {side})))
         if other:
             raise ObmanError(f"--grasps {folder}: {path} holds grasps of the {other} hand, the recipe's hand.side "

@@ -26,6 +26,7 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from grasping.io import parse_object_grasps
 from obman_gen.errors import ObmanError
 from obman_gen.format import OBJECT_LABEL, SPLITS, grasp_file
 from obman_gen.models.hand import KEYPOINT_NAMES, KEYPOINT_SOURCES, HandModel, load_hand
@@ -313,7 +314,10 @@ def _objects_with_grasps(catalog: Path, grasps: Path) -> dict[str, list[tuple[Ca
         path = grasp_file(grasps, entry.class_id, entry.id)
         if entry.status != "ok" or not path.exists():
             continue
-        kept = json.loads(read_verified(path, remedy="rerun to rebuild it")).get("grasps", [])
+        try:
+            kept = parse_object_grasps(read_verified(path, remedy="rerun to rebuild it"), str(path))["grasps"]
+        except ValueError as exc:
+            raise ObmanError(f"{exc}; rebuild the grasps (`obman-gen grasp`)") from None
         if kept:
             out.setdefault(entry.split, []).append((entry, kept))
     if not out:
