@@ -15,9 +15,9 @@ from textures.body import (
     LAYOUTS,
     NAIL_U,
     VOLAR,
-    _texels,
+    body_texels,
     body_texture,
-    hand_box,
+    hand_texels,
     hand_texture,
     legacy_garments,
     sample_garments,
@@ -60,8 +60,7 @@ def test_skin_tones_cover_measured_light_to_dark():
 def _hand_texels(models, side="right"):
     body, hands = models
     surface = hand_surface(hands[side])
-    u0, v0, s = hand_box(surface.uv)
-    return surface, _texels(surface, surface.faces, (surface.uv - [u0, v0]) / s, surface.fields, HAND)
+    return surface, hand_texels(surface)
 
 
 @pytest.mark.parametrize("melanin", [0.012, 0.08, 0.45])
@@ -117,8 +116,7 @@ def test_garment_edges_are_anti_aliased(models):
     garments = sample_garments(rng)
     garments.update(sleeve=1.0, shirt={**garments["shirt"], "pattern": "plain", "colours": [[0.0, 0.0, 0.9]] * 2})
     image, _ = body_texture(skin, garments, 2, surface)
-    keep = ~(surface.hands["right"][0] | surface.hands["left"][0])
-    t = _texels(surface, surface.faces[keep], surface.uv[keep], surface.fields, BODY)
+    t = body_texels(surface)
     arm = t.fields[:, ARM]
     blue = image[t.raster.rows, t.raster.cols].astype(float)
     blueness = blue[:, 2] - blue[:, :2].mean(1)
@@ -156,3 +154,16 @@ def test_old_specs_still_paint(models):
     assert image.dtype == np.uint8 and uv is not None
     plain, none = body_texture(skin, legacy_garments([[0.2, 0.3, 0.4]] * 2, 3), 3, None)
     assert none is None and len(plain) == 3
+
+
+def test_srgb8_table_is_the_rounded_encoding():
+    # Every float32 around every code boundary and a dense sweep: the table lookup equals the formula.
+    from textures.colour import linear_to_srgb, linear_to_srgb8
+
+    codes = (np.arange(256) + 0.5) / 255.0
+    boundaries = srgb_to_linear(codes).astype(np.float32)
+    near = np.concatenate([np.nextafter(boundaries, -1), boundaries, np.nextafter(boundaries, 2)])
+    values = np.concatenate([near, np.linspace(-0.2, 1.2, 400_001, dtype=np.float32)])
+    expected = np.round(linear_to_srgb(values) * 255).astype(np.uint8)
+    assert np.array_equal(linear_to_srgb8(values), expected)
+    assert len(np.unique(expected)) == 256

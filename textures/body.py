@@ -19,9 +19,10 @@ import hashlib
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy import ndimage
+from scipy import sparse
 
-from textures.colour import hsv_to_rgb, linear_to_srgb, srgb_to_linear
+from textures.colour import hsv_to_rgb, linear_to_srgb8, srgb_to_linear
+from textures.noise import octaves, value_noise
 from textures.raster import UVRaster, uv_raster
 from textures.skin import AlbedoTable, skin_albedo, skin_from_tone
 
@@ -131,26 +132,9 @@ def _rng(seed: int, *tags) -> np.random.Generator:
     return np.random.Generator(np.random.PCG64(int.from_bytes(digest, "little")))
 
 
-def _value_noise(rng: np.random.Generator, points: np.ndarray, cell: float) -> np.ndarray:
-    """Smooth 3-D noise in [-1, 1] at (N, 3) points (metres), features about ``cell`` metres across,
-    from a random lattice smoothed by a cubic B-spline (no spline prefilter: that pass over the whole
-    lattice cost more than the noise itself). Drawn at the mesh's rest vertices and interpolated per
-    texel, it is seamless across UV islands."""
-    lo = points.min(axis=0) - cell
-    shape = np.ceil((points.max(axis=0) - lo) / cell).astype(int) + 3
-    lattice = rng.uniform(-1.0, 1.0, tuple(shape))
-    coords = ((points - lo) / cell).T
-    # / 0.24: the same spread (std ~0.78) the prefiltered interpolation divided by 0.6 had
-    return ndimage.map_coordinates(lattice, coords, order=3, mode="nearest", prefilter=False) / 0.24
-
-
-def _octaves(rng, points, cell, count=3):
-    return sum(0.5 ** k * _value_noise(rng, points, cell / 2 ** k) for k in range(count)) / 1.75
-
-
 def _soft(x: np.ndarray, width: np.ndarray) -> np.ndarray:
     """Coverage of {x > 0} over one texel whose change of x is ``width``: the anti-aliased step."""
-    return np.clip(0.5 + x / np.maximum(width, 1e-9), 0.0, 1.0)
+    return np.clip(0.5 + x / np.maximum(width, np.float32(1e-9)), 0.0, 1.0)
 
 
 def _texel_width(raster: UVRaster, values: np.ndarray) -> np.ndarray:
@@ -163,8 +147,8 @@ def _texel_width(raster: UVRaster, values: np.ndarray) -> np.ndarray:
 
 def _line(x: np.ndarray, half_width: float, texel: np.ndarray) -> np.ndarray:
     """A line along {x = 0}: 1 on it, fading over max(half_width, one texel)."""
-    w = np.maximum(half_width, texel)
-    return np.clip(1.0 - np.abs(x) / w, 0.0, 1.0) * np.minimum(1.0, half_width / w * 1.5)
+    w = np.maximum(np.float32(half_width), texel)
+    return np.clip(1.0 - np.abs(x) / w, 0.0, 1.0) * np.minimum(1.0, np.float32(half_width * 1.5) / w)
 
 
 # ---------------------------------------------------------------------------------------------- skin
@@ -174,22 +158,50 @@ class _Texels:
     faces: np.ndarray  # (F, 3) the faces rasterised
     fields: np.ndarray  # (N, k) interpolated fields
     widths: np.ndarray  # (N, k) change of each field across one texel
+    weights: sparse.csr_matrix  # (N, V) per-vertex values -> texels
+    static: dict = field(default_factory=dict)  # what the painter derives from the fields alone, once
+
+    def interpolate(self, vertex_values: np.ndarray) -> np.ndarray:
+        """(V,) or (k, V) per-vertex values -> (N,) or (k, N) float32 at the covered texels."""
+        v = np.asarray(vertex_values, np.float32)
+        return self.weights @ v if v.ndim == 1 else np.stack([self.weights @ c for c in v])
 
 
 _TEXELS: dict = {}
 
 
-def _texels(key, faces, uv, fields, size) -> _Texels:
-    """The per-texel fields of a surface, computed once per (surface, size)."""
+def _texels(key, size: int, mesh) -> _Texels:
+    """The per-texel fields of a surface, computed once per (surface, size); ``mesh()`` gives the
+    (faces, face-corner UVs, per-vertex fields) to rasterise."""
     k = (id(key), size)
     if k not in _TEXELS or _TEXELS[k][0] is not key:
+        faces, uv, fields = mesh()
         raster = uv_raster(uv, size)
-        f = raster.interpolate(fields[faces])
+        weights = raster.vertex_weights(faces, len(fields))
+        f = weights @ fields.astype(np.float32)
         widths = np.stack([_texel_width(raster, f[:, c]) for c in range(f.shape[1])], axis=1)
-        _TEXELS[k] = (key, _Texels(raster, faces, f.astype(np.float32), widths.astype(np.float32)))
+        _TEXELS[k] = (key, _Texels(raster, faces, f, widths.astype(np.float32), weights))
         while len(_TEXELS) > 6:
             _TEXELS.pop(next(iter(_TEXELS)))
     return _TEXELS[k][1]
+
+
+def hand_texels(surface: HandSurface) -> _Texels:
+    """The texels of a hand's island in its UV square (HAND x HAND)."""
+    def mesh():
+        u0, v0, s = hand_box(surface.uv)
+        return surface.faces, (surface.uv - [u0, v0]) / s, surface.fields
+    return _texels(surface, HAND, mesh)
+
+
+def body_texels(surface: BodySurface) -> _Texels:
+    """The texels of a body's atlas (BODY x BODY), its faces but the hands'."""
+    def mesh():
+        keep = np.ones(len(surface.faces), bool)
+        for mask, _ in surface.hands.values():
+            keep &= ~mask
+        return surface.faces[keep], surface.uv[keep], surface.fields
+    return _texels(surface, BODY, mesh)
 
 
 def hand_box(uv: np.ndarray) -> tuple[float, float, float]:
@@ -198,100 +210,116 @@ def hand_box(uv: np.ndarray) -> tuple[float, float, float]:
     return float(lo[0]), float(lo[1]), float((hi - lo).max())
 
 
-def _skin_noise(seed: int, side: str, verts: np.ndarray, t: _Texels, scale: float = 1.0) -> np.ndarray:
-    """(N, 4) per texel: melanin and blood multipliers of low-frequency blotches, a fine mottle and a
-    small wobble for creases, drawn at the rest vertices (seamless) and interpolated."""
+def _skin_noise(seed: int, side: str, verts: np.ndarray, scale: float = 1.0, wobble: bool = True) -> list:
+    """Per vertex: logs of the melanin and blood multipliers of low-frequency blotches, a fine mottle
+    and (``wobble``) a small wobble for creases, drawn at the rest vertices (seamless)."""
     rng = _rng(seed, "skin", side)
-    noise = np.stack([np.exp(0.16 * _octaves(rng, verts, 0.05 * scale)),
-                      np.exp(0.25 * _octaves(rng, verts, 0.04 * scale)),
-                      _value_noise(rng, verts, 0.006 * scale), _value_noise(rng, verts, 0.004 * scale)], axis=1)
-    return t.raster.interpolate(noise[t.faces])
+    noise = [0.16 * octaves(rng, verts, 0.05 * scale), 0.25 * octaves(rng, verts, 0.04 * scale),
+             value_noise(rng, verts, 0.006 * scale)]
+    return noise + [value_noise(rng, verts, 0.004 * scale)] if wobble else noise
 
 
-def _finish_skin(table: AlbedoTable, melanin, blood, rng: np.random.Generator, n: int) -> np.ndarray:
-    rgb = table(melanin, blood)
-    pores = 1.0 + 0.035 * rng.standard_normal(n)
-    return rgb * pores[:, None]
+def _pores(seed: int, side: str, n: int) -> np.ndarray:
+    return 1.0 + np.float32(0.035) * _rng(seed, "pores", side).standard_normal(n, np.float32)
 
 
-def _hand_skin(skin: dict, seed: int, side: str, surface: HandSurface) -> np.ndarray:
-    """(HAND, HAND, 3) float linear albedo of a hand's island in its UV square."""
-    u0, v0, s = hand_box(surface.uv)
-    local_uv = (surface.uv - [u0, v0]) / s
-    t = _texels(surface, surface.faces, local_uv, surface.fields, HAND)
+def _hand_static(t: _Texels) -> dict:
+    """The parts of a hand's painting that depend on its fields alone (anatomy, nail shapes)."""
     f, w = t.fields, t.widths
-    noise = _skin_noise(seed, side, surface.verts, t)
-    melanin, blood = noise[:, 0] * np.exp(0.06 * noise[:, 2]), noise[:, 1].copy()
     volar = np.clip((f[:, VOLAR] - 0.05) / 0.5, 0.0, 1.0)
     fingers = f[:, FINGER_T]
     on_finger = fingers >= 0
     # Palm and the palmar side of the fingers: far less melanin, a little more blood, and a thick horny
     # layer that scatters more (palmoplantar skin); knuckles on the back slightly darker, fingertips redder.
-    melanin *= 1.0 - 0.72 * volar
-    blood *= 1.0 + 0.1 * volar
     knuckle = sum(np.exp(-(((fingers - j) / 0.13) ** 2)) for j in (0.0, 1.0, 2.0)) * on_finger * (1 - volar)
-    melanin *= 1.0 + 0.35 * knuckle
-    blood *= 1.0 + 0.5 * np.clip(fingers - 2.4, 0.0, 0.6) / 0.6
-    rng = _rng(seed, "pores", side)
-    rgb = _finish_skin(AlbedoTable(skin), melanin, blood, rng, len(f)) * (1.0 + 0.08 * volar)[:, None]
-    # Creases: flexion creases across the palmar side of the fingers, knuckle wrinkles on the back.
-    tw = w[:, FINGER_T]
-    wobble = 0.02 * noise[:, 3]
-    crease = np.zeros(len(f))
-    for centre, depth in ((0.42, 0.5), (0.5, 0.45), (0.96, 0.6), (1.03, 0.5), (1.95, 0.55)):
-        crease = np.maximum(crease, depth * _line(fingers - centre + wobble, 0.012, tw) * volar)
-    back = np.clip(-f[:, VOLAR] / 0.4, 0.0, 1.0) * on_finger
-    for centre, count, depth in ((1.0, 5, 0.22), (2.0, 3, 0.15), (0.0, 3, 0.12)):
-        for k in range(count):
-            c = centre + (k - (count - 1) / 2) * 0.045
-            crease = np.maximum(crease, depth * _line(fingers - c + 2 * wobble, 0.008, tw) * back)
-    # Palm creases: the distal and proximal transverse creases and the thenar crease, as polylines in
-    # palm coordinates, jittered per person.
+    log_melanin = np.log((1.0 - 0.72 * volar) * (1.0 + 0.35 * knuckle))
+    log_blood = np.log((1.0 + 0.1 * volar) * (1.0 + 0.5 * np.clip(fingers - 2.4, 0.0, 0.6) / 0.6))
+    finger = np.flatnonzero(on_finger)  # creases across the fingers are painted there only
     p, q = f[:, PALM_P], f[:, PALM_Q]
-    on_palm = (p > -0.5) & (q > -0.5)
-    jr = _rng(seed, "creases", side)
-    lines = (
-        [(0.80, 1.05), (0.84, 0.7), (0.9, 0.45), (0.99, 0.22)],  # distal transverse ("heart line")
-        [(0.80, -0.1), (0.74, 0.25), (0.66, 0.55), (0.58, 0.85)],  # proximal transverse ("head line")
-        [(0.80, -0.1), (0.6, 0.08), (0.35, 0.14), (0.05, 0.32)],  # thenar ("life line")
-    )
-    pq = np.stack([p, q], axis=1)[on_palm]
-    palm_crease = np.zeros(len(pq))
-    for line in lines:
-        pts_l = np.array(line) + jr.normal(0.0, 0.025, (len(line), 2))
-        dist = np.full(len(pq), np.inf)
-        for a, b in zip(pts_l[:-1], pts_l[1:], strict=True):
-            d = b - a
-            tt = np.clip((pq - a) @ d / (d @ d), 0.0, 1.0)
-            dist = np.minimum(dist, np.linalg.norm(pq - (a + tt[:, None] * d), axis=1))
-        palm_crease = np.maximum(palm_crease, _line(dist, 0.01, np.hypot(w[on_palm, PALM_P], w[on_palm, PALM_Q])))
-    crease[on_palm] = np.maximum(crease[on_palm], 0.55 * palm_crease * volar[on_palm])
-    rgb *= (1.0 - crease)[:, None]
+    palm = np.flatnonzero((p > -0.5) & (q > -0.5))
     # Nails: the plate between the proximal fold (an arc) and the free edge, on the back of the distal phalanx.
     nu, nv, nh = f[:, NAIL_U], f[:, NAIL_V], f[:, NAIL_H]
     fold = 0.3 + 0.12 * (nv / 0.72) ** 2
     inside = np.minimum.reduce([nu - fold, 0.72 - np.abs(nv), nh - 0.02 + 0.15 * np.clip(nu - 0.9, 0, 1)])
     width = np.maximum.reduce([w[:, NAIL_U], w[:, NAIL_V], w[:, NAIL_H]])
     nail = _soft(inside, width) * (nu > -0.5)
-    bed = skin_albedo(skin["melanin"] * 0.12, skin["blood"] * 2.5, skin["oxygen"])
-    plate = 0.7 * bed + 0.3 * np.array([0.75, 0.62, 0.6])
-    lunula = np.clip(1.0 - (nu - fold) / 0.1, 0.0, 1.0)[:, None] * 0.25
-    free = 0.5 * _soft(nu - 0.96, w[:, NAIL_U])[:, None]
-    colour = plate * (1 - lunula) + lunula * np.array([0.7, 0.62, 0.58])
-    colour = colour * (1 - free) + free * np.array([0.8, 0.74, 0.66])
-    colour = colour * (1.0 + 0.03 * noise[:, 2:3])
     cuticle = _line(nu - fold, 0.02, w[:, NAIL_U]) * (np.abs(nv) < 0.72) * (nh > 0)
-    rgb = rgb * (1 - nail[:, None]) + nail[:, None] * colour
-    rgb *= (1.0 - 0.25 * cuticle)[:, None]
-    return t.raster.image(np.clip(rgb, 0, 1).astype(np.float32))
+    on_nail = np.flatnonzero((nail > 0) | (cuticle > 0))
+    lunula = np.clip(1.0 - (nu - fold) / 0.1, 0.0, 1.0) * 0.25
+    free = 0.5 * _soft(nu - 0.96, w[:, NAIL_U])
+    return {"log_melanin": log_melanin.astype(np.float32), "log_blood": log_blood.astype(np.float32),
+            "shade": (1.0 + 0.08 * volar).astype(np.float32),
+            "finger": finger, "finger_t": fingers[finger], "finger_w": w[finger, FINGER_T],
+            "finger_volar": volar[finger], "finger_back": np.clip(-f[finger, VOLAR] / 0.4, 0.0, 1.0),
+            "palm": palm, "palm_pq": (p[palm], q[palm]),
+            "palm_w": np.hypot(w[palm, PALM_P], w[palm, PALM_Q]), "palm_volar": volar[palm],
+            "nail": on_nail, "nail_cover": nail[on_nail], "lunula": lunula[on_nail], "free": free[on_nail],
+            "cuticle": 1.0 - 0.25 * cuticle[on_nail]}
 
 
-def _srgb8(linear: np.ndarray) -> np.ndarray:
-    return np.round(linear_to_srgb(linear) * 255).astype(np.uint8)
+_PALM_LINES = (
+    [(0.80, 1.05), (0.84, 0.7), (0.9, 0.45), (0.99, 0.22)],  # distal transverse ("heart line")
+    [(0.80, -0.1), (0.74, 0.25), (0.66, 0.55), (0.58, 0.85)],  # proximal transverse ("head line")
+    [(0.80, -0.1), (0.6, 0.08), (0.35, 0.14), (0.05, 0.32)],  # thenar ("life line")
+)
+
+
+def _hand_skin(skin: dict, seed: int, side: str, surface: HandSurface) -> np.ndarray:
+    """(HAND, HAND, 3) uint8 sRGB albedo of a hand's island in its UV square."""
+    t = hand_texels(surface)
+    if not t.static:
+        t.static.update(_hand_static(t))
+    st = t.static
+    noise = t.interpolate(np.stack(_skin_noise(seed, side, surface.verts)))  # (4, N)
+    log_melanin = noise[0] + 0.06 * noise[2] + st["log_melanin"]
+    rgb = AlbedoTable(skin)(log_melanin, noise[1] + st["log_blood"])  # (3, N)
+    rgb *= _pores(seed, side, rgb.shape[1]) * st["shade"]
+    # Creases: flexion creases across the palmar side of the fingers, knuckle wrinkles on the back.
+    fingers, tw = st["finger_t"], st["finger_w"]
+    wobble = 0.02 * np.take(noise[3], st["finger"])
+    on_finger = np.zeros(len(fingers), np.float32)
+    for centre, depth in ((0.42, 0.5), (0.5, 0.45), (0.96, 0.6), (1.03, 0.5), (1.95, 0.55)):
+        on_finger = np.maximum(on_finger, depth * _line(fingers - centre + wobble, 0.012, tw) * st["finger_volar"])
+    for centre, count, depth in ((1.0, 5, 0.22), (2.0, 3, 0.15), (0.0, 3, 0.12)):
+        for k in range(count):
+            c = centre + (k - (count - 1) / 2) * 0.045
+            on_finger = np.maximum(on_finger, depth * _line(fingers - c + 2 * wobble, 0.008, tw) * st["finger_back"])
+    crease = np.zeros(rgb.shape[1], np.float32)
+    crease[st["finger"]] = on_finger
+    # Palm creases: the distal and proximal transverse creases and the thenar crease, as polylines in
+    # palm coordinates, jittered per person.
+    (p, q), jr = st["palm_pq"], _rng(seed, "creases", side)
+    palm_crease = np.zeros(len(p), np.float32)
+    for line in _PALM_LINES:
+        pts_l = (np.array(line) + jr.normal(0.0, 0.025, (len(line), 2))).astype(np.float32)
+        dist2 = np.full(len(p), np.inf, np.float32)
+        for a, b in zip(pts_l[:-1], pts_l[1:], strict=True):
+            d = b - a
+            dp, dq = p - a[0], q - a[1]
+            tt = np.clip((dp * d[0] + dq * d[1]) / (d @ d), 0.0, 1.0)
+            dist2 = np.minimum(dist2, (dp - tt * d[0]) ** 2 + (dq - tt * d[1]) ** 2)
+        palm_crease = np.maximum(palm_crease, _line(np.sqrt(dist2), 0.01, st["palm_w"]))
+    palm = st["palm"]
+    crease[palm] = np.maximum(crease[palm], 0.55 * palm_crease * st["palm_volar"])
+    rgb *= 1.0 - crease
+    # Nails: plate, lunula and free edge over the nail bed, the cuticle along the fold.
+    bed = skin_albedo(skin["melanin"] * 0.12, skin["blood"] * 2.5, skin["oxygen"])
+    plate = (0.7 * bed + 0.3 * np.array([0.75, 0.62, 0.6]))[:, None]
+    n, lunula, free, cover = st["nail"], st["lunula"], st["free"], st["nail_cover"]
+    colour = plate * (1 - lunula) + lunula * np.array([0.7, 0.62, 0.58])[:, None]
+    colour = (colour * (1 - free) + free * np.array([0.8, 0.74, 0.66])[:, None]) * (1.0 + 0.03 * noise[2, n])
+    for c in range(3):
+        rgb[c, n] = (rgb[c, n] * (1 - cover) + cover * colour[c]) * st["cuticle"]
+    return _image(t.raster, rgb)
+
+
+def _image(raster: UVRaster, rgb: np.ndarray) -> np.ndarray:
+    """(size, size, 3) uint8 sRGB image of (3, N) linear texel colours."""
+    return raster.image(np.ascontiguousarray(linear_to_srgb8(rgb).T))
 
 
 def _plain_skin(skin: dict) -> tuple:
-    return tuple(float(x) for x in _srgb8(skin_albedo(**skin)) / 255.0)
+    return tuple(float(x) for x in linear_to_srgb8(skin_albedo(**skin)) / 255.0)
 
 
 def skin_of(skin: dict | None, tone) -> dict:
@@ -306,17 +334,17 @@ def hand_texture(skin: dict, seed: int, side: str, surface: HandSurface | None,
     if surface is None:
         return _plain_skin(skin), None
     u0, v0, s = hand_box(surface.uv)
-    return _srgb8(_hand_skin(skin, seed, side, surface)), (surface.uv - [u0, v0]) / s
+    return _hand_skin(skin, seed, side, surface), (surface.uv - [u0, v0]) / s
 
 
 # ---------------------------------------------------------------------------------------------- clothing
 def _pattern(fabric: dict, coords: np.ndarray, texel: float) -> np.ndarray:
-    """(N, 3) linear colour of a fabric at (N, 2) texel coordinates of the body atlas."""
+    """(3, N) float32 linear colour of a fabric at (N, 2) texel coordinates of the body atlas."""
     rng = _rng(fabric["seed"], "fabric")
-    c0, c1 = (np.asarray(c, float) for c in fabric["colours"][:2])
-    a, period = fabric["angle"], fabric["period"]
-    x = coords @ np.array([np.cos(a), np.sin(a)])
-    y = coords @ np.array([-np.sin(a), np.cos(a)])
+    c0, c1 = (np.asarray(c, np.float32) for c in fabric["colours"][:2])
+    a, period = fabric["angle"], np.float32(fabric["period"])
+    x = coords @ np.array([np.cos(a), np.sin(a)], np.float32)
+    y = coords @ np.array([-np.sin(a), np.cos(a)], np.float32)
     kind = fabric["pattern"]
 
     def band(t, duty):  # anti-aliased square wave in [0, 1] of period 1
@@ -329,18 +357,36 @@ def _pattern(fabric: dict, coords: np.ndarray, texel: float) -> np.ndarray:
         m = 0.5 * band(x / period, 0.5) + 0.5 * band(y / period, 0.5)
     elif kind == "print":
         cell = np.floor(np.stack([x, y], 1) / period)
-        h = (cell[:, 0] * 73856093 + cell[:, 1] * 19349663).astype(np.int64) % 9973 / 9973.0
+        ci = cell.astype(np.int64)
+        h = ((ci[:, 0] * 73856093 + ci[:, 1] * 19349663) % 9973 / 9973.0).astype(np.float32)
         centre = (cell + 0.5 + 0.25 * np.stack([np.sin(h * 40), np.cos(h * 57)], 1)) * period
         r = np.linalg.norm(np.stack([x, y], 1) - centre, axis=1)
         m = np.clip((0.22 * period * (0.7 + 0.6 * h) - r) / texel + 0.5, 0.0, 1.0)
     else:
-        m = np.zeros(len(coords))
-    rgb = c0 * (1 - m[:, None]) + c1 * m[:, None]
+        m = np.zeros(len(coords), np.float32)
+    rgb = c0[:, None] + (c1 - c0)[:, None] * m
     # Weave: threads every ~2.5 texels, over-under, with slubs; strong for "weave", faint for the rest.
     amp = 0.14 if kind == "weave" else 0.05
-    warp, weft = np.sin(x * 2.5), np.sin(y * 2.5)
-    slub = rng.standard_normal(len(coords)) * 0.03
-    return rgb * (1.0 + amp * warp * weft + slub)[:, None]
+    warp, weft = np.sin(x * np.float32(2.5)), np.sin(y * np.float32(2.5))
+    slub = rng.standard_normal(len(coords), np.float32) * np.float32(0.03)
+    return rgb * (1.0 + amp * warp * weft + slub)
+
+
+def _body_static(t: _Texels, surface: BodySurface) -> dict:
+    """The parts of a body's painting that depend on its fields alone."""
+    f, w = t.fields, t.widths
+    labels = surface.labels[t.faces[t.raster.face]]  # per texel, its face's three corner labels
+    sole = np.clip((surface.fields[:, SOLE] - 0.3) / 0.4, 0.0, 1.0)  # per vertex
+    return {"clothed": (~np.isin(labels, BARE_PARTS).any(axis=1)).astype(np.float32),
+            "log_melanin": np.log(1.0 - 0.7 * sole).astype(np.float32),
+            "not_arm": (f[:, ARM] < -0.5).astype(np.float32), "not_leg": (f[:, LEG] < -0.5).astype(np.float32),
+            "inv_width": 1.0 / np.maximum(w, np.float32(1e-9)),
+            "coords": np.stack([t.raster.cols, t.raster.rows], axis=1).astype(np.float32)}
+
+
+def _step(x: np.ndarray, inv_width: np.ndarray) -> np.ndarray:
+    """:func:`_soft` with the reciprocal of the width precomputed."""
+    return np.clip(0.5 + x * inv_width, 0.0, 1.0)
 
 
 def body_texture(skin: dict, garments: dict, seed: int, surface: BodySurface | None):
@@ -348,41 +394,40 @@ def body_texture(skin: dict, garments: dict, seed: int, surface: BodySurface | N
     above and the faces' UVs into it. Without a surface (no UVs) the plain skin colour."""
     if surface is None:
         return _plain_skin(skin), None
-    hand_faces = np.zeros(len(surface.faces), bool)
-    for mask, _ in surface.hands.values():
-        hand_faces |= mask
-    keep = ~hand_faces
-    t = _texels(surface, surface.faces[keep], surface.uv[keep], surface.fields, BODY)
-    f, w = t.fields, t.widths
-    labels = surface.labels[surface.faces[keep][t.raster.face]]  # per texel: its face's corner labels
-    bare = np.isin(labels, BARE_PARTS).any(axis=1)
+    t = body_texels(surface)
+    if not t.static:
+        t.static.update(_body_static(t, surface))
+    st, f, iw = t.static, t.fields, t.static["inv_width"]
     n = len(f)
-    # Skin of the body: the same chromophores and blotches as the hands, soles lighter.
-    noise = _skin_noise(seed, "body", surface.verts, t, scale=4.0)  # body vertices are ~1-2 cm apart
-    melanin, blood = noise[:, 0] * np.exp(0.06 * noise[:, 2]), noise[:, 1].copy()
-    sole = np.clip((f[:, SOLE] - 0.3) / 0.4, 0.0, 1.0)
-    melanin *= 1.0 - 0.7 * sole
-    rgb = _finish_skin(AlbedoTable(skin), melanin, blood, _rng(seed, "pores", "body"), n)
-    # Garments: coverage of each as the product of anti-aliased steps of the fields.
+    # Skin of the body: the same chromophores and blotches as the hands, soles lighter. The colour is
+    # computed per vertex (~1-2 cm apart) and interpolated: it is smooth at that scale.
+    blotches, blood, mottle = _skin_noise(seed, "body", surface.verts, scale=4.0, wobble=False)
+    rgb = t.interpolate(AlbedoTable(skin)(blotches + 0.06 * mottle + st["log_melanin"], blood))
+    rgb *= _pores(seed, "body", n)
+    # Garments: coverage of each as the product of anti-aliased steps of the fields, painted where it is > 0.
     g = garments
     arm, leg, height = f[:, ARM], f[:, LEG], f[:, HEIGHT]
-    not_arm, not_leg = (arm < -0.5).astype(float), (leg < -0.5).astype(float)
-    trousers = _soft(g["trousers"] - leg, w[:, LEG]) * _soft(g["waist"] - height, w[:, HEIGHT]) * not_arm
-    shirt = (_soft(g["sleeve"] - arm, w[:, ARM]) * _soft(height - g["hem"], w[:, HEIGHT])
-             * _soft(f[:, NECK] - g["neckline"], w[:, NECK]) * not_leg)
-    shoes = _soft(leg - g["shoes"], w[:, LEG]) if g.get("shoes") is not None else np.zeros(n)
-    coords = np.stack([t.raster.cols, t.raster.rows], axis=1).astype(float)
-    folds = _octaves(_rng(seed, "folds"), surface.verts, 0.12)
-    folds = 1.0 + 0.12 * t.raster.interpolate(folds[t.faces])
-    leather = 1.0 + 0.04 * _rng(seed, "shoes").standard_normal(n)
-    for mask, colour in ((trousers, _pattern(g["trouser"], coords, 1.0)),
-                         (shirt, _pattern(g["shirt"], coords, 1.0)),
-                         (shoes, np.asarray(g["shoe"], float) * leather[:, None])):
-        mask = mask * ~bare
-        rgb = rgb * (1 - mask[:, None]) + mask[:, None] * colour * folds[:, None]
-    body = t.raster.image(np.clip(rgb, 0, 1).astype(np.float32))
-    image = np.zeros((BODY + HAND, BODY, 3), np.float32)
-    image[:BODY] = body
+    trousers = _step(g["trousers"] - leg, iw[:, LEG]) * _step(g["waist"] - height, iw[:, HEIGHT]) * st["not_arm"]
+    shirt = (_step(g["sleeve"] - arm, iw[:, ARM]) * _step(height - g["hem"], iw[:, HEIGHT])
+             * _step(f[:, NECK] - g["neckline"], iw[:, NECK]) * st["not_leg"])
+    folds = 1.0 + 0.12 * t.interpolate(octaves(_rng(seed, "folds"), surface.verts, 0.12))
+    leather = _rng(seed, "shoes")
+    coords = st["coords"]
+    for mask, colour in ((trousers, lambda i: _pattern(g["trouser"], coords[i], 1.0)),
+                         (shirt, lambda i: _pattern(g["shirt"], coords[i], 1.0)),
+                         (_step(leg - g["shoes"], iw[:, LEG]) if g.get("shoes") is not None else None,
+                          lambda i: np.asarray(g["shoe"], np.float32)[:, None]
+                          * (1.0 + 0.04 * leather.standard_normal(len(i), np.float32)))):
+        if mask is None:
+            continue
+        mask *= st["clothed"]
+        i = np.flatnonzero(mask)
+        m = np.take(mask, i)
+        paint = colour(i) * np.take(folds, i)
+        for c in range(3):
+            rgb[c, i] = np.take(rgb[c], i) * (1 - m) + m * paint[c]
+    image = np.zeros((BODY + HAND, BODY, 3), np.uint8)
+    image[:BODY] = _image(t.raster, rgb)
     new_uv = surface.uv.astype(np.float64).copy()
     new_uv[..., 1] = 1.0 / 3.0 + surface.uv[..., 1] * (2.0 / 3.0)
     for side, (mask, hand) in surface.hands.items():
@@ -391,4 +436,4 @@ def body_texture(skin: dict, garments: dict, seed: int, surface: BodySurface | N
         u0, v0, s = hand_box(hand.uv)
         local = (surface.uv[mask] - [u0, v0]) / s
         new_uv[mask] = np.stack([(col / HAND + local[..., 0]) / 2.0, local[..., 1] / 3.0], axis=-1)
-    return _srgb8(image), new_uv
+    return image, new_uv

@@ -4,8 +4,10 @@ A :class:`UVRaster` knows, for every texel of a ``size`` x ``size`` atlas, which
 centre and where (barycentric coordinates), so any per-vertex or per-face-corner quantity of the
 mesh can be interpolated per texel: a texture is then painted from smooth fields on the surface
 (a garment edge is a level set of an interpolated field, anti-aliased over one texel, instead of a
-union of whole faces). Texels outside every UV island are filled from the nearest covered texel
-(edge padding), so bilinear lookups at island borders never bleed the empty atlas.
+union of whole faces). Per-vertex values reach the texels through one sparse matrix per (raster,
+faces), built once (:meth:`UVRaster.vertex_weights`). Texels outside every UV island are filled from
+the nearest covered texel (edge padding), so bilinear lookups at island borders never bleed the
+empty atlas.
 
 Texel (row, col) covers UV ((col + 0.5) / size, 1 - (row + 0.5) / size): image rows run downwards,
 V upwards.
@@ -19,7 +21,7 @@ from functools import lru_cache
 
 import numpy as np
 from PIL import Image, ImageDraw
-from scipy import ndimage
+from scipy import ndimage, sparse
 
 
 @dataclass(frozen=True, eq=False)
@@ -28,23 +30,21 @@ class UVRaster:
     rows: np.ndarray  # (N,) covered texels' rows
     cols: np.ndarray  # (N,) and columns
     face: np.ndarray  # (N,) the face covering each
-    bary: np.ndarray  # (N, 3) its barycentric coordinates (may stray by a texel's width outside [0, 1] at edges)
-    fill_rows: np.ndarray  # (size, size) row of the nearest covered texel (edge padding)
-    fill_cols: np.ndarray
+    bary: np.ndarray  # (N, 3) its barycentric coordinates, sum 1 (may stray a texel's width outside [0, 1] at edges)
+    fill: np.ndarray  # (size * size,) per texel of the image, the covered texel it shows (edge padding)
     uv: np.ndarray  # (F, 3, 2) the face-corner UVs
 
-    def interpolate(self, corner_values: np.ndarray) -> np.ndarray:
-        """(F, 3, ...) face-corner values -> (N, ...) at the covered texels."""
-        v = np.asarray(corner_values)[self.face]  # (N, 3, ...)
-        b = self.bary.reshape(self.bary.shape + (1,) * (v.ndim - 2))
-        return (v * b).sum(axis=1)
+    def vertex_weights(self, faces: np.ndarray, n_verts: int) -> sparse.csr_matrix:
+        """(N, n_verts) float32 matrix taking per-vertex values (V, ...) to the covered texels
+        (barycentric interpolation over ``faces``, the (F, 3) vertex ids of the rasterised faces)."""
+        n = len(self.face)
+        return sparse.csr_matrix((self.bary.astype(np.float32).ravel(), np.asarray(faces)[self.face].ravel(),
+                                  np.arange(0, 3 * n + 1, 3)), shape=(n, n_verts))
 
-    def image(self, values: np.ndarray, fill=0) -> np.ndarray:
+    def image(self, values: np.ndarray) -> np.ndarray:
         """(N, ...) texel values -> (size, size, ...) image, edge-padded outside the islands."""
         values = np.asarray(values)
-        out = np.full((self.size, self.size) + values.shape[1:], fill, values.dtype)
-        out[self.rows, self.cols] = values
-        return out[self.fill_rows, self.fill_cols]
+        return np.take(values, self.fill, axis=0).reshape((self.size, self.size) + values.shape[1:])
 
 
 def uv_raster(uv: np.ndarray, size: int) -> UVRaster:
@@ -74,8 +74,14 @@ def _cached_raster(key: str, data: bytes, shape: tuple, size: int) -> UVRaster:
     den = np.where(np.abs(den) > 1e-12, den, 1e-12)
     w1 = (v2[:, 0] * v1[:, 1] - v1[:, 0] * v2[:, 1]) / den
     w2 = (v0[:, 0] * v2[:, 1] - v2[:, 0] * v0[:, 1]) / den
-    bary = np.clip(np.stack([1.0 - w1 - w2, w1, w2], axis=1), -0.5, 1.5)  # degenerate faces stay bounded
-    empty = ids == 0
-    _, (fill_rows, fill_cols) = ndimage.distance_transform_edt(empty, return_indices=True)
-    return UVRaster(size=size, rows=rows, cols=cols, face=face, bary=bary, fill_rows=fill_rows,
-                    fill_cols=fill_cols, uv=uv)
+    bary = np.stack([1.0 - w1 - w2, w1, w2], axis=1)
+    # Degenerate faces (slivers PIL drew a texel of) would extrapolate wildly: their texel takes the
+    # nearest point of the triangle instead (weights clipped to [0, 1], summing to 1).
+    wild = (np.abs(bary - 0.5) > 1.0).any(axis=1)
+    clipped = np.clip(bary[wild], 0.0, 1.0)
+    bary[wild] = clipped / clipped.sum(axis=1, keepdims=True)
+    _, (fill_rows, fill_cols) = ndimage.distance_transform_edt(ids == 0, return_indices=True)
+    texel = np.zeros((size, size), np.intp)
+    texel[rows, cols] = np.arange(len(rows))
+    return UVRaster(size=size, rows=rows, cols=cols, face=face, bary=bary, fill=texel[fill_rows, fill_cols].ravel(),
+                    uv=uv)

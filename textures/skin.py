@@ -121,7 +121,8 @@ def ita(rgb: np.ndarray) -> np.ndarray:
 
 class AlbedoTable:
     """Skin albedo over multipliers of a person's melanin and blood, tabulated once per person and
-    interpolated per texel (the spectral model per texel would cost 31 wavelengths each)."""
+    interpolated (bilinear) per texel in the logs of the multipliers (the spectral model per texel
+    would cost 31 wavelengths each)."""
 
     LOG_RANGE = (-2.5, 1.0)  # natural log of the multipliers tabulated
 
@@ -132,12 +133,20 @@ class AlbedoTable:
         m = np.clip(skin["melanin"] * k, 0.0, 0.9)[:, None]
         b = np.clip(skin["blood"] * k, 0.0, 0.5)[None, :]
         self.table = skin_albedo(m, b, skin["oxygen"])  # (steps, steps, 3)
+        self._planar = np.ascontiguousarray(self.table.reshape(-1, 3).T, dtype=np.float32)  # (3, steps * steps)
 
-    def __call__(self, melanin_gain: np.ndarray, blood_gain: np.ndarray) -> np.ndarray:
-        from scipy.ndimage import map_coordinates
-
+    def __call__(self, log_melanin_gain: np.ndarray, log_blood_gain: np.ndarray) -> np.ndarray:
+        """(3, N) float32 albedo (channels first) at (N,) natural logs of the melanin and blood multipliers."""
         lo, hi = self.LOG_RANGE
-        x = (np.log(np.maximum(melanin_gain, 1e-6)) - lo) / (hi - lo) * (self.steps - 1)
-        y = (np.log(np.maximum(blood_gain, 1e-6)) - lo) / (hi - lo) * (self.steps - 1)
-        coords = np.stack([np.clip(x, 0, self.steps - 1), np.clip(y, 0, self.steps - 1)])
-        return np.stack([map_coordinates(self.table[..., c], coords, order=1) for c in range(3)], axis=-1)
+        top = self.steps - 1
+        scale = np.float32(top / (hi - lo))
+        x = np.clip((np.asarray(log_melanin_gain, np.float32) - np.float32(lo)) * scale, 0, top)
+        y = np.clip((np.asarray(log_blood_gain, np.float32) - np.float32(lo)) * scale, 0, top)
+        i, j = np.minimum(x.astype(np.intp), top - 1), np.minimum(y.astype(np.intp), top - 1)
+        fx, fy = x - i.astype(np.float32), y - j.astype(np.float32)
+        k, s = i * self.steps + j, self.steps
+        out = np.empty((3, len(k)), np.float32)
+        for c, t in enumerate(self._planar):
+            out[c] = ((np.take(t, k) * (1 - fx) + np.take(t, k + s) * fx) * (1 - fy)
+                      + (np.take(t, k + 1) * (1 - fx) + np.take(t, k + s + 1) * fx) * fy)
+        return out
