@@ -181,6 +181,28 @@ def test_image_textures_are_srgb(renderer, tmp_path, kind):
     assert inside.sum() > 50 and np.abs(rendered - expected).mean() < 0.005
 
 
+def test_a_scene_with_more_textures_than_the_image_cache_shows_them_all(renderer):
+    """18 object parts, each its own uniform image texture (the cache keeps 16 images): each renders
+    as its colour times the irradiance of its camera-facing side, none lost to the cache."""
+    rng = np.random.default_rng(4)
+    colours = rng.integers(40, 200, (18, 3)).astype(np.uint8)  # times the irradiance (~1.1): below white
+    base = demo_scene(96, 64)
+    parts = []
+    for k, colour in enumerate(colours):
+        box = trimesh.creation.box((0.012, 0.012, 0.012))
+        box.apply_translation(((k % 6 - 2.5) * 0.016, (k // 6 - 1) * 0.016, -0.4))
+        parts.append(RenderMesh(f"part{k}", "object", box.vertices, box.faces, np.full((len(box.faces), 3, 2), 0.5),
+                                np.broadcast_to(colour, (4, 4, 3)).copy(), np.full(len(box.faces), 100, np.uint8),
+                                smooth=False))
+    scene = RenderScene((base.meshes[0], *parts), 96, 64, base.focal_px, 48.0, 32.0, base.lighting, base.background, 0)
+    result = renderer.render(scene)
+    front = sh_irradiance(OBMAN_SH, np.array([[0.0, 0.0, 1.0]]))[0]
+    centres = scene.intrinsics() @ np.array([[(k % 6 - 2.5) * 0.016, -(k // 6 - 1) * 0.016, 0.4] for k in range(18)]).T
+    for k, (u, v, w) in enumerate(centres.T):
+        rendered = srgb_to_linear(result["obj"].rgb[int(v / w), int(u / w)] / 255.0)
+        assert np.abs(rendered - srgb_to_linear(colours[k] / 255.0) * front).max() < 0.02, k
+
+
 def test_meshes_of_earlier_samples_are_not_shown(renderer):
     first = renderer.render(demo_scene(48, 48, object_name="mug", object_centre=(0.03, 0.0, -0.5)))
     scene = demo_scene(48, 48, object_name="bottle", object_centre=(-0.03, 0.0, -0.5))

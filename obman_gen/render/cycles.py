@@ -75,6 +75,7 @@ class Renderer:
         self._slots: dict[tuple[str, int], bpy.types.Object] = {}
         self._faces: dict[tuple[str, int], np.ndarray] = {}
         self._images: OrderedDict[str, bpy.types.Image] = OrderedDict()
+        self._in_use: set[str] = set()  # keys of the images the scene being updated uses
         self._lights: list[bpy.types.Object] = []
         bpy.ops.wm.read_factory_settings(use_empty=True)
         self._colour = bpy.data.scenes[0]
@@ -295,12 +296,16 @@ class Renderer:
 
     # ----------------------------------------------------------------- per-sample updates
     def _image(self, texture) -> bpy.types.Image:
-        """A Blender image for a path or uint8 array, loaded once and kept in a small LRU cache."""
+        """A Blender image for a path or uint8 array, loaded once and kept in a small LRU cache (see
+        :meth:`_evict`). An array is packed as the bytes of an uncompressed TGA file, which Blender
+        decodes without a copy through floats (setting ``pixels`` and packing encoded a PNG: 5x the time
+        for a 512 x 768 body texture; pixels set and not packed render black)."""
         if isinstance(texture, (str, Path)):
             key = "file:" + str(Path(texture).resolve())
         else:
             arr = np.ascontiguousarray(texture, dtype=np.uint8)
             key = "array:" + hashlib.blake2b(arr.tobytes(), digest_size=16).hexdigest() + str(arr.shape)
+        self._in_use.add(key)
         if key in self._images:
             self._images.move_to_end(key)
             return self._images[key]
@@ -309,15 +314,18 @@ class Renderer:
         else:
             h, w = arr.shape[:2]
             image = bpy.data.images.new(key[:60], w, h, alpha=False)
-            rgba = np.ones((h, w, 4), dtype=np.float32)
-            rgba[..., :3] = arr[::-1] / 255.0
-            image.pixels.foreach_set(rgba.ravel())
-            image.pack()
+            data = _tga(arr)
+            image.pack(data=data, data_len=len(data))
+            image.source = "FILE"
         image.colorspace_settings.name = "sRGB"
         self._images[key] = image
-        while len(self._images) > MAX_CACHED_IMAGES:
-            bpy.data.images.remove(self._images.popitem(last=False)[1])
         return image
+
+    def _evict(self) -> None:
+        """Drop the least recently used images beyond MAX_CACHED_IMAGES, never one the current scene uses
+        (a scene with more textures than that keeps them all until the next)."""
+        for key in [k for k in self._images if k not in self._in_use][:max(0, len(self._images) - MAX_CACHED_IMAGES)]:
+            bpy.data.images.remove(self._images.pop(key))
 
     def _set_material_inputs(self, mat, texture, physical: bool):
         nodes, links = mat.node_tree.nodes, mat.node_tree.links
@@ -425,6 +433,7 @@ class Renderer:
         if full.use != render_full:
             full.use = render_full
         used = set()
+        self._in_use.clear()
         for mesh_spec in scene.meshes:
             key = (mesh_spec.role, sum(k[0] == mesh_spec.role for k in used))
             obj = self._update_mesh(key, mesh_spec)
@@ -433,6 +442,7 @@ class Renderer:
         for key, obj in self._slots.items():
             if key not in used:
                 obj.hide_render = True
+        self._evict()
         seed = (self.settings.seed * 1_000_003 + scene.seed) % 2**31
         self._colour.cycles.seed = seed
 
@@ -517,6 +527,13 @@ class Renderer:
 
     def close(self):
         shutil.rmtree(self._tmp, ignore_errors=True)
+
+
+def _tga(rgb: np.ndarray) -> bytes:
+    """An uncompressed 24-bit TGA file of an (H, W, 3) uint8 RGB image (rows stored bottom-up, BGR)."""
+    h, w = rgb.shape[:2]
+    header = bytes([0, 0, 2, 0, 0, 0, 0, 0, 0, 0, 0, 0, w & 255, w >> 8, h & 255, h >> 8, 24, 0])
+    return header + np.ascontiguousarray(rgb[::-1, :, ::-1]).tobytes()
 
 
 def _not_a_light(material) -> None:
