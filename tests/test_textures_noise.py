@@ -15,7 +15,7 @@ def _direct(points, cell, count, seed):
     rng = np.random.default_rng(seed)
     total = np.zeros(len(points))
     for k, shape in enumerate(shapes):
-        lattice = rng.uniform(-1.0, 1.0, shape).astype(np.float32).astype(np.float64)
+        lattice = (rng.random(shape, np.float32) * np.float32(2) - np.float32(1)).astype(np.float64)
         coords = ((points - lo) / (cell / 2 ** k)).T
         total += 0.5 ** k * ndimage.map_coordinates(lattice, coords, order=3, mode="nearest", prefilter=False)
     return total / (sum(0.5 ** k for k in range(count)) * SPREAD)

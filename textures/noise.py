@@ -56,26 +56,30 @@ def _basis(points: np.ndarray, cell: float, count: int) -> tuple[list, sparse.cs
 
 def _subdivide(lattice: np.ndarray) -> np.ndarray:
     """The control lattice at half the spacing (n -> 2n - 1 nodes per axis) of the same cubic B-spline:
-    even nodes (c[i-1] + 6 c[i] + c[i+1]) / 8, odd nodes (c[i] + c[i+1]) / 2 (ends clamped)."""
+    even nodes (c[i-1] + 6 c[i] + c[i+1]) / 8, odd nodes (c[i] + c[i+1]) / 2 (end nodes keep c)."""
     for axis in range(lattice.ndim):
         c = np.moveaxis(lattice, axis, 0)
-        pad = np.concatenate([c[:1], c, c[-1:]])
         out = np.empty((2 * len(c) - 1,) + c.shape[1:], lattice.dtype)
-        out[0::2] = (pad[:-2] + 6 * pad[1:-1] + pad[2:]) / 8
-        out[1::2] = (c[:-1] + c[1:]) / 2
+        out[0], out[-1] = c[0], c[-1]
+        out[2:-1:2] = c[1:-1] * np.float32(0.75) + (c[:-2] + c[2:]) * np.float32(0.125)
+        out[1::2] = (c[:-1] + c[1:]) * np.float32(0.5)
         lattice = np.moveaxis(out, 0, axis)
     return lattice
 
 
+def _uniform(rng: np.random.Generator, shape: tuple) -> np.ndarray:
+    return rng.random(shape, np.float32) * np.float32(2.0) - np.float32(1.0)
+
+
 def octaves(rng: np.random.Generator, points: np.ndarray, cell: float, count: int = 3) -> np.ndarray:
     """(N,) float32 smooth noise at (N, 3) points (metres): ``count`` octaves of random lattices of
-    spacing cell, cell / 2, ... (weights 1, 1/2, ...; each ``rng.uniform(-1, 1)``) smoothed by a cubic
+    spacing cell, cell / 2, ... (weights 1, 1/2, ...; uniform in [-1, 1)) smoothed by a cubic
     B-spline, / 1.75 / SPREAD (std ~0.5 for 3 octaves). Drawn at a mesh's rest vertices and
     interpolated per texel, it is seamless across UV islands."""
     shapes, matrix = _basis(points, cell, count)
-    lattice = rng.uniform(-1.0, 1.0, shapes[0]).astype(np.float32)
+    lattice = _uniform(rng, shapes[0])
     for k, shape in enumerate(shapes[1:], 1):
-        lattice = _subdivide(lattice) + np.float32(0.5 ** k) * rng.uniform(-1.0, 1.0, shape).astype(np.float32)
+        lattice = _subdivide(lattice) + np.float32(0.5 ** k) * _uniform(rng, shape)
     norm = np.float32(sum(0.5 ** k for k in range(count)) * SPREAD)
     return matrix @ lattice.ravel() / norm
 
