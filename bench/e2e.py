@@ -1,7 +1,7 @@
 """End-to-end benchmark of real samples: seconds per sample by stage against the bare-Cycles floor of
 the same samples in the same run, and `render` with 1 and 2 workers.
 
-    python bench/e2e.py [--mode sh|physical] [--samples 12] [--width 256] [--workers-samples 24]
+    python bench/e2e.py [--mode sh|physical] [--samples 12] [--width 256] [--workers-samples 24] [--rss-samples 200]
 
 The recipe is obman at --width x --width in lighting --mode with the benchmarks' stage budget
 (bench/real_samples.py; products built first and cached) and its render defaults. Stages: the sample
@@ -14,7 +14,10 @@ The first sample (Blender start, kernels) is left out of the means.
 The floor: bench/bare_cycles.py, run right after on the meshes of the same samples, renders three
 plain passes per sample directly with bpy at the same samples, adaptive threshold and threads. Then
 `render_dataset` makes --workers-samples samples with 1 worker of 2 render threads and with 2 workers
-of 1 thread each (Dask LocalCluster; worker and Blender starts included). Prints figures, asserts nothing.
+of 1 thread each (Dask LocalCluster; worker and Blender starts included). With --rss-samples, one more
+WorkerContext (Blender never recycled) makes that many samples, each a new person painted and uploaded,
+and prints the resident memory of this process and of its Blender child every 25. Prints figures,
+asserts nothing.
 """
 
 from __future__ import annotations
@@ -77,6 +80,31 @@ def per_stage(recipe, products, n: int) -> tuple[list[int], dict[str, float], fl
     return written[1:], means, total
 
 
+def rss_mb(pid: int | str = "self") -> float:
+    with open(f"/proc/{pid}/status") as f:
+        return next(int(line.split()[1]) / 1024 for line in f if line.startswith("VmRSS:"))
+
+
+def rss_run(recipe, products, n: int) -> None:
+    """Resident memory over `n` samples of one worker (painted textures change every sample)."""
+    from obman_gen.run.worker import WorkerContext
+
+    ctx = WorkerContext(recipe, products)
+    done, index, t = 0, 0, time.perf_counter()
+    with tempfile.TemporaryDirectory() as out:
+        try:
+            while done < n:
+                ctx.run(Path(out), "train", index)
+                index, done = index + 1, done + 1
+                if done % 25 == 0:
+                    blender = rss_mb(ctx.renderer().pid)
+                    print(f"RSS after {done} samples: worker {rss_mb():.0f} MB, Blender {blender:.0f} MB; "
+                          f"{(time.perf_counter() - t) / 25:.3f} s per sample; load {os.getloadavg()[0]:.2f}")
+                    t = time.perf_counter()
+        finally:
+            ctx.close_renderer()
+
+
 def bare_floor(sampler, indices, samples: int, threads: int, adaptive: float) -> float:
     with tempfile.TemporaryDirectory() as tmp:
         path = os.path.join(tmp, "scenes.npz")
@@ -94,6 +122,7 @@ def main() -> None:
     ap.add_argument("--samples", type=int, default=12, help="written samples timed by stage")
     ap.add_argument("--width", type=int, default=256)
     ap.add_argument("--workers-samples", type=int, default=24, help="samples of each 1- and 2-worker run (0: skip)")
+    ap.add_argument("--rss-samples", type=int, default=0, help="samples to watch resident memory over (0: skip)")
     args = ap.parse_args()
     sys.stdout.reconfigure(line_buffering=True)
     from obman_gen.run.execute import render_dataset
@@ -128,6 +157,9 @@ def main() -> None:
                   f"in {seconds:.1f} s "
                   f"= {seconds / done:.3f} s per sample, {rates[workers]:.0f} samples/hour (starts included)")
         print(f"scaling ratio workers 2 / workers 1: {rates[2] / rates[1]:.2f}")
+    if args.rss_samples:
+        rss_run(obman_recipe(args.mode, args.width, **{"render.threads": 2, "render.recycle_every": 0}), products,
+                args.rss_samples)
     print(f"# load {os.getloadavg()[0]:.2f}")
 
 

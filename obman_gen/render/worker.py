@@ -50,6 +50,11 @@ class RenderProcess:
     def render(self, scene: RenderScene) -> RenderResult:
         return self.call("render", scene)
 
+    @property
+    def pid(self) -> int | None:
+        """The Blender child's process id."""
+        return self._process.pid
+
     def close(self) -> None:
         if self._process.is_alive():
             try:
