@@ -2,6 +2,7 @@
 the same samples in the same run, and `render` with 1 and 2 workers.
 
     python bench/e2e.py [--mode sh|physical] [--samples 12] [--width 256] [--workers-samples 24] [--rss-samples 200]
+                        [--persons 0] [--warmup 0]
 
 The recipe is obman at --width x --width in lighting --mode with the benchmarks' stage budget
 (bench/real_samples.py; products built first and cached) and its render defaults. Stages: the sample
@@ -9,8 +10,8 @@ is drawn (SceneSpec), posed (body and hand geometry), described (RenderScene: me
 background), then the Blender child updates its scene, renders colour and labels and reads them back
 (ipc: the rest of the call), the keep rules run, the label keys are computed, the files encoded and
 published: obman_gen.run.worker.WorkerContext.run, the code a worker runs, with one 2-thread Blender.
-The first sample (Blender start, kernels) is left out of the means.
-
+The first sample (Blender start, kernels) is left out of the means; --warmup N makes N other train
+samples first (indices from 10000), so that a pool of --persons persons (textures.persons) is painted.
 The floor: bench/bare_cycles.py, run right after on the meshes of the same samples, renders three
 plain passes per sample directly with bpy at the same samples, adaptive threshold and threads. Then
 `render_dataset` makes --workers-samples samples with 1 worker of 2 render threads and with 2 workers
@@ -53,14 +54,18 @@ def export_meshes(sampler, indices, path: str) -> None:
     np.savez(path, **arrays)
 
 
-def per_stage(recipe, products, n: int) -> tuple[list[int], dict[str, float], float]:
-    """Stage seconds (means over the written samples after the first) of `n` written samples."""
+def per_stage(recipe, products, n: int, warmup: int = 0) -> tuple[list[int], dict[str, float], float]:
+    """Stage seconds (means over the written samples after the first) of `n` written samples, after
+    `warmup` samples."""
     from obman_gen.run.worker import WorkerContext
 
     ctx = WorkerContext(recipe, products)
     rows, written, index = [], [], 0
     with tempfile.TemporaryDirectory() as out:
         try:
+            for index in range(10_000, 10_000 + warmup):
+                ctx.run(Path(out), "train", index)
+            index = 0
             while len(written) < n + 1:
                 outcome = ctx.run(Path(out), "train", index)
                 if outcome["status"] == "written":
@@ -123,19 +128,22 @@ def main() -> None:
     ap.add_argument("--width", type=int, default=256)
     ap.add_argument("--workers-samples", type=int, default=24, help="samples of each 1- and 2-worker run (0: skip)")
     ap.add_argument("--rss-samples", type=int, default=0, help="samples to watch resident memory over (0: skip)")
+    ap.add_argument("--persons", type=int, default=0, help="textures.persons: a pool of persons per split (0: none)")
+    ap.add_argument("--warmup", type=int, default=0, help="samples made before the timed ones")
     args = ap.parse_args()
     sys.stdout.reconfigure(line_buffering=True)
     from obman_gen.run.execute import render_dataset
     from obman_gen.run.stages import build_stages
     from obman_gen.scene.sample import SceneSampler
 
-    recipe = obman_recipe(args.mode, args.width, **{"render.threads": 2})
+    recipe = obman_recipe(args.mode, args.width, **{"render.threads": 2, "textures.persons": args.persons})
     products = build_stages(recipe, progress=False)
     spp, denoise = recipe.colour_quality()
     print(f"# obman recipe, {args.mode} lighting, {args.width}x{args.width}, {spp} spp"
-          f"{' + OIDN' if denoise else ''}, adaptive threshold {recipe.render.adaptive_threshold}, 2 threads; "
+          f"{' + OIDN' if denoise else ''}, adaptive threshold {recipe.render.adaptive_threshold}, 2 threads, "
+          f"textures.persons {args.persons}, warm-up {args.warmup} samples; "
           f"load {os.getloadavg()[0]:.2f}")
-    indices, means, total = per_stage(recipe, products, args.samples)
+    indices, means, total = per_stage(recipe, products, args.samples, args.warmup)
     floor = bare_floor(SceneSampler(recipe, products), indices, spp, 2, recipe.render.adaptive_threshold)
     colour = means["render_colour"]
     print(f"seconds per sample end to end: {total:.3f}; bare floor (three plain {spp}-spp renders of the same "

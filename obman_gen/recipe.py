@@ -186,6 +186,11 @@ class TexturesConfig:
                                 "missing: its Kd colour), or an image of the built-in "
                                 "pool (scikit-image photos split by name, procedural images) through the "
                                 "model's UVs.", choices=("model", "pool"))
+    persons: int = key(0, "Built-in textures (body = builtin): each split draws its samples' skin, garments and "
+                          "texture noise from a pool of this many persons (a person index per sample; the "
+                          "persons of train, val and test are different draws, as SURREAL's textures were "
+                          "split), and a worker keeps the textures of the last 32 persons it painted; 0 = a "
+                          "new person per sample.", lo=0)
 
 
 @dataclass(frozen=True)

@@ -24,6 +24,15 @@ def _key_words(*keys: object) -> list[int]:
     return [int.from_bytes(digest[i : i + 4], "little") for i in range(0, 32, 4)]
 
 
+def person_seed(recipe_seed: int, split: str, person: int) -> int:
+    """The 63-bit seed of person ``person`` of ``split``'s pool of built-in textures (textures.persons):
+    the draws of its skin and garments and its texture's noise. Other splits' persons are other draws."""
+    if split not in SPLITS:
+        raise ValueError(f"split must be one of {SPLITS}, got {split!r}")
+    words = _key_words("person", int(recipe_seed), split, int(person))
+    return (words[0] | (words[1] << 32)) & ((1 << 63) - 1)
+
+
 def sample_seed(recipe_seed: int, split: str, index: int) -> int:
     """The 63-bit seed of sample ``index`` of ``split``, recorded in its meta as ``seed``."""
     if split not in SPLITS:

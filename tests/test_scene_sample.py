@@ -242,3 +242,35 @@ def test_min_camera_distance_rejects_an_object_moved_onto_the_camera(body_sample
         obj = dataclasses.replace(spec.object, object_to_camera=moved.tolist())
         why = body_sampler.precheck(dataclasses.replace(spec, object=obj))
         assert why.startswith(expected) if expected else why == "", (target, why)
+
+
+def test_pooled_persons(products):
+    """textures.persons = 3: every train sample wears one of the split's 3 persons (draws and texture
+    noise from the person's seed), painted once per worker; other splits' persons are other draws."""
+    from obman_gen.seeds import person_seed
+    from textures.body import sample_garments
+    from textures.skin import sample_skin
+
+    recipe = load_recipe("smoke", {"textures.persons": 3, "dataset.train": 40})
+    sampler = SceneSampler(recipe, products)
+    specs = [s for s, _ in (sampler.draw("train", i) for i in range(14)) if s is not None]
+    seeds = {s.appearance.texture_seed for s in specs}
+    pool = {person_seed(recipe.dataset.seed, "train", k) for k in range(3)}
+    assert len(specs) >= 10 and len(seeds) >= 2 and seeds <= pool
+    for spec in specs:
+        rng = np.random.default_rng(spec.appearance.texture_seed)
+        skin, garments = sample_skin(rng), sample_garments(rng)
+        assert spec.appearance.skin == pytest.approx(skin, rel=1e-6)
+        g = spec.appearance.garments
+        assert [g["layout"], g["shirt"]["seed"], g["trouser"]["seed"]] == [
+            garments["layout"], garments["shirt"]["seed"], garments["trouser"]["seed"]]
+    others = {person_seed(recipe.dataset.seed, split, k) for split in ("val", "test") for k in range(3)}
+    assert not pool & others and len(others) == 6
+    # Two samples of one person: one painted texture (the same array), another person's differs.
+    first = {}
+    for spec in specs:
+        texture = sampler.render_scene(spec, sampler.pose(spec)).meshes[0].texture
+        same = first.setdefault(spec.appearance.texture_seed, texture)
+        assert same is texture
+    a, b = (first[k] for k in list(first)[:2])
+    assert a.shape == b.shape and not np.array_equal(a, b)

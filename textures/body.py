@@ -428,12 +428,22 @@ def body_texture(skin: dict, garments: dict, seed: int, surface: BodySurface | N
             rgb[c, i] = np.take(rgb[c], i) * (1 - m) + m * paint[c]
     image = np.zeros((BODY + HAND, BODY, 3), np.uint8)
     image[:BODY] = _image(t.raster, rgb)
+    for side, (_, hand) in surface.hands.items():
+        col = 0 if side == "right" else HAND
+        image[BODY:, col:col + HAND] = _hand_skin(skin, seed, side, hand)
+    if "uv" not in st:
+        st["uv"] = _layout_uv(surface)
+    return image, st["uv"]
+
+
+def _layout_uv(surface: BodySurface) -> np.ndarray:
+    """(F, 3, 2) read-only face-corner UVs of a body into the layout: the atlas on top, the hands below."""
     new_uv = surface.uv.astype(np.float64).copy()
     new_uv[..., 1] = 1.0 / 3.0 + surface.uv[..., 1] * (2.0 / 3.0)
     for side, (mask, hand) in surface.hands.items():
         col = 0 if side == "right" else HAND
-        image[BODY:, col:col + HAND] = _hand_skin(skin, seed, side, hand)
         u0, v0, s = hand_box(hand.uv)
         local = (surface.uv[mask] - [u0, v0]) / s
         new_uv[mask] = np.stack([(col / HAND + local[..., 0]) / 2.0, local[..., 1] / 3.0], axis=-1)
-    return image, new_uv
+    new_uv.flags.writeable = False
+    return new_uv

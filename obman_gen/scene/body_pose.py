@@ -22,6 +22,8 @@ them into the body's frame (SMPL+H's rest axes are not the built-in hand's).
 
 from __future__ import annotations
 
+import json
+from collections import OrderedDict
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -37,6 +39,7 @@ from obman_gen.scene.labels import body_face_labels
 from obman_gen.scene.spec import SceneSpec
 
 MAX_POSE_TRIES = 30
+PERSONS_KEPT = 32  # painted textures of pooled persons (textures.persons) a worker keeps
 ARM_IN_TORSO_MAX = 0.01  # fraction of forearm+hand vertices allowed inside the torso hull
 SIDE_SIGN = {"right": -1.0, "left": 1.0}  # x of the side in Anny's frame
 MOTION_SPLITS = {"train": (0.0, 4000 / 5338), "test": (4000 / 5338, 4700 / 5338), "val": (4700 / 5338, 1.0)}
@@ -88,6 +91,7 @@ class BodyPoser:
         self.model = load_body(recipe.body.source, recipe.body.smplh_path or None)
         self.name = self.model.name
         self.hand = hand
+        self._persons: OrderedDict[str, tuple] = OrderedDict()  # painted textures by person, most recent last
         layout = self.model.pose_layout
         self._slot = {layout.joint_names[j]: k for k, j in enumerate(layout.body_joints)}
         self._hand_idx = np.concatenate([[layout.wrist_joints[self.side]], layout.hand_joints[self.side]])
@@ -236,10 +240,19 @@ class BodyPoser:
 
         if textured is None:
             a = spec.appearance
-            surface = None if self.model.uv is None else \
-                body_surface(self.model, {side: load_hand("anny", side) for side in SIDES})
-            garments = a.garments or legacy_garments(a.clothing, spec.seed)
-            textured = body_texture(skin_of(a.skin, a.skin_tone), garments, spec.seed, surface)
+            key = None if a.texture_seed is None else json.dumps([a.texture_seed, a.skin, a.garments], sort_keys=True)
+            textured = self._persons.get(key) if key else None
+            if textured is None:
+                surface = None if self.model.uv is None else \
+                    body_surface(self.model, {side: load_hand("anny", side) for side in SIDES})
+                garments = a.garments or legacy_garments(a.clothing, spec.seed)
+                seed = spec.seed if a.texture_seed is None else a.texture_seed
+                textured = body_texture(skin_of(a.skin, a.skin_tone), garments, seed, surface)
+            if key:  # a pooled person: painted once per worker while it stays among the last PERSONS_KEPT
+                self._persons[key] = textured
+                self._persons.move_to_end(key)
+                while len(self._persons) > PERSONS_KEPT:
+                    self._persons.popitem(last=False)
         tex, face_uv = textured
         return RenderMesh(name="body", role="body", verts=verts, faces=self.model.faces, uv=face_uv,
                           texture=tex, face_labels=self.face_labels)

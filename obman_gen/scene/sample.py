@@ -47,7 +47,7 @@ from obman_gen.scene.spec import (
     spec_to_dict,
 )
 from obman_gen.scene.surface import hand_surface
-from obman_gen.seeds import sample_rng, sample_seed
+from obman_gen.seeds import person_seed, sample_rng, sample_seed
 from obman_gen.verified import read_verified
 from textures.backgrounds import background_image, sample_background
 from textures.body import hand_texture, sample_garments, skin_of
@@ -157,6 +157,10 @@ class SceneSampler:
         # The built-in skin and garments draw from their own stream, seeded by seven draws of the sample's
         # (as many as the flat tone and two colours once took, so the draws after them are unchanged).
         look = np.random.default_rng(np.frombuffer(rng.random(7).tobytes(), np.uint64))
+        texture_seed = None
+        if r.textures.persons:  # a person of the split's pool: its own draws and texture noise
+            texture_seed = person_seed(r.dataset.seed, split, int(look.integers(r.textures.persons)))
+            look = np.random.default_rng(texture_seed)
         skin, garments = sample_skin(look), sample_garments(look)
         tone = skin_albedo(**skin)
         clothing = np.array([garments["shirt"]["colours"][0], garments["trouser"]["colours"][0]])
@@ -186,7 +190,8 @@ class SceneSampler:
             lighting=lighting,
             appearance=AppearanceSpec(skin_tone=tone.tolist(), clothing=clothing.tolist(),
                                       body_texture=body_tex, hand_texture=hand_tex, background=bg,
-                                      hand_hsv_shift=hand_shift, skin=skin, garments=garments),
+                                      hand_hsv_shift=hand_shift, skin=skin, garments=garments,
+                                      texture_seed=texture_seed),
         )
 
     def precheck(self, spec: SceneSpec) -> str:
@@ -256,7 +261,8 @@ class SceneSampler:
             meshes.append(self.body.render_mesh(spec, posed.body_verts, textured))
         else:
             a = spec.appearance
-            tex, uv = hand_texture(skin_of(a.skin, a.skin_tone), spec.seed, self.hand.side, hand_surface(self.hand))
+            seed = spec.seed if a.texture_seed is None else a.texture_seed
+            tex, uv = hand_texture(skin_of(a.skin, a.skin_tone), seed, self.hand.side, hand_surface(self.hand))
             labels = face_labels(self.hand.part_labels, self.hand.faces)
             meshes.append(RenderMesh(name="hand", role="hand", verts=posed.hand_verts, faces=self.hand.faces,
                                      uv=uv, texture=tex, face_labels=labels))

@@ -87,6 +87,8 @@ class AppearanceSpec:
     # written before them: then the chromophores nearest skin_tone and plain garments of the clothing colours.
     skin: dict[str, float] = field(default_factory=dict)
     garments: dict[str, Any] = field(default_factory=dict)
+    # The seed of the built-in texture's noise: its person's (textures.persons); None: the sample's seed.
+    texture_seed: int | None = None
 
 
 @dataclass(frozen=True)
