@@ -181,6 +181,29 @@ def test_image_textures_are_srgb(renderer, tmp_path, kind):
     assert inside.sum() > 50 and np.abs(rendered - expected).mean() < 0.005
 
 
+@pytest.mark.parametrize("kind", ["array", "file"])
+def test_image_rows_run_down_the_v_axis(renderer, tmp_path, kind):
+    """Texel (row, col) covers UV ((col + 0.5) / w, 1 - (row + 0.5) / h): a quad facing the camera with
+    UV (0, 0) at its lower left shows the image's top rows at its top and its left columns at its left."""
+    texture = np.zeros((8, 8, 3), np.uint8)
+    texture[:4, :4], texture[:4, 4:], texture[4:, :4], texture[4:, 4:] = (180, 30, 30), (30, 180, 30), (30, 30, 180), \
+        (180, 180, 30)
+    if kind == "file":
+        Image.fromarray(texture).save(tmp_path / "quadrants.png")
+        texture = str(tmp_path / "quadrants.png")
+    verts = np.array([[-0.03, -0.03, -0.4], [0.03, -0.03, -0.4], [0.03, 0.03, -0.4], [-0.03, 0.03, -0.4]])
+    faces = np.array([[0, 1, 2], [0, 2, 3]])
+    uv = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])[faces]
+    quad = RenderMesh("quad", "object", verts, faces, uv, texture, np.full(2, 100, np.uint8), smooth=False)
+    base = demo_scene(48, 48)
+    scene = RenderScene((base.meshes[0], quad), 48, 48, base.focal_px, 24.0, 24.0, base.lighting, base.background, 0)
+    rgb = renderer.render(scene)["obj"].rgb.astype(int)
+    quadrant = {name: rgb[r, c] for name, (r, c) in {"top left": (18, 18), "top right": (18, 30),
+                                                     "bottom left": (30, 18), "bottom right": (30, 30)}.items()}
+    assert quadrant["top left"].argmax() == 0 and quadrant["top right"].argmax() == 1
+    assert quadrant["bottom left"].argmax() == 2 and quadrant["bottom right"][2] < 100 < quadrant["bottom right"][1]
+
+
 def test_a_scene_with_more_textures_than_the_image_cache_shows_them_all(renderer):
     """18 object parts, each its own uniform image texture (the cache keeps 16 images): each renders
     as its colour times the irradiance of its camera-facing side, none lost to the cache."""
