@@ -158,7 +158,8 @@ def test_old_specs_still_paint(models):
 
 def test_srgb8_table_is_the_rounded_encoding():
     # Every float32 around every code boundary and a dense sweep: the table lookup equals the formula.
-    from textures.colour import linear_to_srgb, linear_to_srgb8
+    from textures.body import linear_to_srgb8
+    from textures.colour import linear_to_srgb
 
     codes = (np.arange(256) + 0.5) / 255.0
     boundaries = srgb_to_linear(codes).astype(np.float32)

@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import sparse
 
-from textures.colour import hsv_to_rgb, linear_to_srgb8, srgb_to_linear
+from textures.colour import hsv_to_rgb, linear_to_srgb, srgb_to_linear
 from textures.noise import octaves, value_noise
 from textures.raster import UVRaster, uv_raster
 from textures.skin import AlbedoTable, skin_albedo, skin_from_tone
@@ -124,6 +124,29 @@ def legacy_garments(clothing, seed: int) -> dict:
                         "seed": seed} for c in list(clothing)[:2])
     return {"layout": "legacy", "sleeve": 1.9 if seed & 1 else 0.5, "trousers": 1.9, "waist": 0.12, "hem": 0.05,
             "neckline": 0.11, "shoes": 1.9, "shirt": shirt, "trouser": trousers, "shoe": [0.02, 0.02, 0.025]}
+
+
+# ---------------------------------------------------------------------------------------------- encoding
+_LUT_STEPS = 65535
+
+
+def _srgb8_exact(value: np.ndarray) -> np.ndarray:
+    return np.round(linear_to_srgb(value) * 255).astype(np.uint8)
+
+
+# Here rather than in textures/colour.py, whose code digest keys the rendered rooms' cache.
+_SRGB8_LUT = _srgb8_exact(np.arange(_LUT_STEPS + 2, dtype=np.float32) / _LUT_STEPS)
+
+
+def linear_to_srgb8(value: np.ndarray) -> np.ndarray:
+    """Linear values to 8-bit sRGB, ``round(linear_to_srgb(value) * 255)``: looked up in a 16-bit table
+    of the encoding and computed only where a table step holds a change of code."""
+    value = np.clip(np.asarray(value, dtype=np.float32), 0.0, 1.0)
+    i = (value * np.float32(_LUT_STEPS)).astype(np.intp)
+    out, upper = _SRGB8_LUT[i], _SRGB8_LUT[i + 1]
+    ambiguous = out != upper
+    out[ambiguous] = _srgb8_exact(value[ambiguous])
+    return out
 
 
 # ---------------------------------------------------------------------------------------------- noise

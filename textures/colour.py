@@ -37,24 +37,3 @@ def rgb_to_hsv(rgb: np.ndarray) -> np.ndarray:
     r, g, b = rgb[..., 0], rgb[..., 1], rgb[..., 2]
     h = np.select([c == 0, v == r, v == g], [0.0, ((g - b) / safe) % 6, (b - r) / safe + 2], (r - g) / safe + 4)
     return np.stack([h / 6.0, s, v], -1)
-
-
-_LUT_STEPS = 65535
-
-
-def _srgb8_exact(value: np.ndarray) -> np.ndarray:
-    return np.round(linear_to_srgb(value) * 255).astype(np.uint8)
-
-
-_SRGB8_LUT = _srgb8_exact(np.arange(_LUT_STEPS + 2, dtype=np.float32) / _LUT_STEPS)
-
-
-def linear_to_srgb8(value: np.ndarray) -> np.ndarray:
-    """Linear values to 8-bit sRGB, ``round(linear_to_srgb(value) * 255)``: looked up in a 16-bit table
-    of the encoding and computed only where a table step holds a change of code."""
-    value = np.clip(np.asarray(value, dtype=np.float32), 0.0, 1.0)
-    i = (value * np.float32(_LUT_STEPS)).astype(np.intp)
-    out, upper = _SRGB8_LUT[i], _SRGB8_LUT[i + 1]
-    ambiguous = out != upper
-    out[ambiguous] = _srgb8_exact(value[ambiguous])
-    return out
