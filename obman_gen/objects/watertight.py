@@ -21,8 +21,9 @@ unless the winding number says otherwise (an enclosed cavity it does not enclose
 than hole_close + h from the surface, is outside; what a closed part encloses through its holes is
 inside: see `_outside_far`). The outside then grows back towards the surface, never through the
 band within offset + h/4 of the surface (its thickness 2 offset + h/2 = 1.7 h exceeds h, so a
-digital plane of it has no 6-tunnels) nor into enclosed nodes. Nothing depends on random samples
-but distances (which are made exact where a sign or a crossing depends on them).
+digital plane of it has no 6-tunnels) nor into enclosed nodes. Every distance is exact (point to
+triangle, an AABB tree); random surface samples only pick the grid nodes near the surface that get
+one, and the points of the Hausdorff measurement.
 
 Known limits: flat triangles bridge the offset's sharp concave creases, up to ~0.45 h beyond the
 offset; crevices and gaps between parts narrower than about 2 hole_close are filled; a hole in a
@@ -244,22 +245,18 @@ def _grid_field(vertices, faces, rng, p: WatertightParams):
                               "normalised and objects.scale right?", "too_large")
     area = face_areas(vertices, faces).sum()
     n_samples = int(min(max(area * p.samples_per_cell / h ** 2, 1000), 4_000_000))
-    dist = SurfaceDistance(vertices, faces, *sample_surface(vertices, faces, n_samples, rng))
+    samples = np.concatenate([sample_surface(vertices, faces, n_samples, rng)[0], vertices[faces].mean(axis=1)])
+    dist = SurfaceDistance(vertices, faces)
 
-    # Nodes near the surface: within 2 cells of a cell holding a sample. Their distance to the
-    # nearest sample is an upper bound (by at most ~0.4 h); it is made exact where it matters.
-    cells = np.rint((dist.samples - lo) / h).astype(np.int64)
-    surface = np.zeros(shape, dtype=bool)
-    surface[cells[:, 0], cells[:, 1], cells[:, 2]] = True
-    band = ndimage.binary_dilation(surface, structure=ndimage.generate_binary_structure(3, 2), iterations=2)
+    # Nodes near the surface (within 2 cells of a cell holding a sample or a face centroid) get
+    # their exact distance; the others are farther than r + h from it.
+    cells = np.rint((samples - lo) / h).astype(np.int64)
+    near = np.zeros(shape, dtype=bool)
+    near[cells[:, 0], cells[:, 1], cells[:, 2]] = True
+    band = ndimage.binary_dilation(near, structure=ndimage.generate_binary_structure(3, 2), iterations=2)
     idx = np.nonzero(band)
-    nodes = lo + np.stack(idx, axis=1) * h
+    ud = dist.exact(lo + np.stack(idx, axis=1) * h)
     surface = EnclosingSurface(vertices, faces, p.max_hole_ratio, p.enclosed_samples)
-    ud, neighbours = dist.nearest(nodes, upper=max(r + 2 * h, p.hole_close_m + h))
-    exact = np.zeros(len(ud), dtype=bool)
-    sign_critical = (ud > r) & (ud < r + 0.7 * h)     # might be inside the blocking band below
-    ud[sign_critical] = dist.exact(nodes[sign_critical], neighbours[sign_critical])
-    exact |= sign_critical
     field = np.full(shape, h, dtype=np.float32)
     field[idx] = np.minimum(ud - r, h)
 
@@ -271,31 +268,12 @@ def _grid_field(vertices, faces, rng, p: WatertightParams):
     deep[idx] = ud > p.hole_close_m + h
     outside, enclosed = _outside_far(far, deep, field > 0, lo, h, surface)
     # The growth (6-connected) is blocked by the band within offset + h / 4 of the surface, which
-    # is thicker than h and so has no 6-tunnels, with a margin for distance errors; one last step
-    # then reaches the outer nodes of that margin.
+    # is thicker than h and so has no 6-tunnels; one last step then reaches the outer nodes of
+    # that band. Enclosed nodes get -h; marching cubes interpolates the exact values elsewhere.
     steps = int(math.ceil(math.sqrt(3.0) * p.hole_close_m / h)) + 1
     outside = ndimage.binary_dilation(outside, iterations=steps, mask=(field > 0.25 * h) & ~enclosed)
     outside |= ndimage.binary_dilation(outside) & (field > 0) & ~enclosed
     field[(field > 0) & ~outside] = -h
-
-    # Exact values at both ends of every grid edge the surface crosses (marching cubes interpolates
-    # them); enclosed nodes keep -h. Sign is unchanged: only approximate values above r+0.7h remain.
-    positive = field > 0
-    crossing = np.zeros(shape, dtype=bool)
-    for axis in range(3):
-        a = [slice(None)] * 3
-        b = [slice(None)] * 3
-        a[axis], b[axis] = slice(1, None), slice(None, -1)
-        change = positive[tuple(a)] != positive[tuple(b)]
-        crossing[tuple(a)] |= change
-        crossing[tuple(b)] |= change
-    crossing &= field != -h
-    todo = crossing[idx] & ~exact
-    ud[todo] = dist.exact(nodes[todo], neighbours[todo])
-    field[tuple(i[todo] for i in idx)] = np.minimum(ud[todo] - r, h)
-    missing = np.argwhere(crossing & ~band)           # crossing nodes beyond the band (rare)
-    if len(missing):
-        field[tuple(missing.T)] = np.minimum(dist.exact(lo + missing * h) - r, h)
     return field, lo, h, dist, surface
 
 
@@ -360,13 +338,12 @@ def make_watertight(vertices: np.ndarray, faces: np.ndarray, rng: np.random.Gene
     n = params.hausdorff_samples
     wt_pts, _ = sample_surface(wv, wf, n, rng)
     wt_to_raw = float(raw_dist.exact(wt_pts).max())
-    n_wt = int(min(max(face_areas(wv, wf).sum() / h ** 2, 1000), 4_000_000))
-    wt_dist = SurfaceDistance(wv, wf, *sample_surface(wv, wf, n_wt, rng))
+    wt_dist = SurfaceDistance(wv, wf)
     raw_pts, _ = sample_surface(vertices, faces, n, rng)
     outside = ndimage.map_coordinates(field, ((raw_pts - lo) / h).T, order=1, mode="nearest") > 0
-    raw_to_wt = float(wt_dist.exact(raw_pts[outside]).max()) if outside.any() else 0.0
-    # Deeper than offset + h (beyond the nearest-sample bound, so surely deeper) = hidden.
-    hidden = ~outside & ~np.isfinite(wt_dist.nearest(raw_pts, upper=params.offset_m + h)[0])
+    raw_depth = wt_dist.exact(raw_pts)
+    raw_to_wt = float(raw_depth[outside].max()) if outside.any() else 0.0
+    hidden = ~outside & (raw_depth > params.offset_m + h)      # deeper than offset + h = hidden
     raw_volume, filled = enclosed_volume(surface, wv, wf)
     return WatertightMesh(
         vertices=wv, faces=wf, volume_m3=volume, com=com,
