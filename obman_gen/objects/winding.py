@@ -45,11 +45,23 @@ class Hole:
 
 def unique_rows(a: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Rows of a (N, k) array in lexicographic order without repeats: (index of the first of each in
-    a, index of each row's unique row, counts). Like np.unique(axis=0), several times faster."""
-    order = np.lexsort(a.T[::-1])
-    s = a[order]
-    new = np.ones(len(a), dtype=bool)
-    new[1:] = (s[1:] != s[:-1]).any(axis=1)
+    a, index of each row's unique row, counts). Like np.unique(axis=0), several times faster (rows
+    of small non-negative integers are packed into one int64 key and sorted once)."""
+    a = np.asarray(a)
+    bits = int(a.max()).bit_length() if a.dtype.kind in "iu" and len(a) and a.min() >= 0 else 64
+    if bits * a.shape[1] <= 63:
+        key = np.zeros(len(a), dtype=np.int64)
+        for col in a.T.astype(np.int64):
+            key = (key << bits) | col
+        order = np.argsort(key, kind="stable")
+        s = key[order]
+        new = np.ones(len(a), dtype=bool)
+        new[1:] = s[1:] != s[:-1]
+    else:
+        order = np.lexsort(a.T[::-1])
+        s = a[order]
+        new = np.ones(len(a), dtype=bool)
+        new[1:] = (s[1:] != s[:-1]).any(axis=1)
     group = np.cumsum(new) - 1
     inverse = np.empty(len(a), dtype=np.int64)
     inverse[order] = group
@@ -102,12 +114,14 @@ def _parts_and_boundary(faces: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.n
 
 
 def _group_diagonal(points: np.ndarray, group: np.ndarray, n: int) -> np.ndarray:
-    """Bounding-box diagonal of the points of each group 0..n-1."""
-    lo = np.full((n, 3), np.inf)
-    hi = np.full((n, 3), -np.inf)
-    np.minimum.at(lo, group, points)
-    np.maximum.at(hi, group, points)
-    return np.linalg.norm(hi - lo, axis=1)
+    """Bounding-box diagonal of the points of each group 0..n-1 (0 for an empty group)."""
+    order = np.argsort(group, kind="stable")
+    g, p = group[order], points[order]
+    start = np.flatnonzero(np.r_[True, g[1:] != g[:-1]]) if len(g) else np.zeros(0, int)
+    out = np.zeros(n)
+    if len(start):
+        out[g[start]] = np.linalg.norm(np.maximum.reduceat(p, start) - np.minimum.reduceat(p, start), axis=1)
+    return out
 
 
 def _loops(boundary: np.ndarray, n_vertices: int) -> np.ndarray:
