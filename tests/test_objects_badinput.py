@@ -260,3 +260,21 @@ def test_shell_check_rejects_a_solid_that_lost_the_inside(tmp_path, monkeypatch)
     assert entry.status == "rejected" and entry.error_kind == "shell"
     assert entry.filled_fraction < 0.2 and entry.volume_cm3 < 0.2 * entry.raw_volume_cm3
     assert str(tmp_path / "sn" / BOTTLE / "loaf") in entry.error and "hollow shell" in entry.error
+
+
+def test_scan_with_a_hole_is_kept_as_a_filled_solid(tmp_path):
+    """An open scan (a ball with an ~8 mm hole at the catalog's scale) was rejected for hausdorff: its cap
+    lies ~5 mm from the raw surface. The cap is now measured against the hole, and the ball is kept full."""
+    from test_objects_watertight import scan_ball
+
+    v, f = scan_ball(8)
+    diagonal = np.linalg.norm(np.ptp(v, axis=0))
+    text = "".join(f"v {x:.7f} {y:.7f} {z:.7f}\n" for x, y, z in v / diagonal) + "".join(
+        f"f {a + 1} {b + 1} {c + 1}\n" for a, b, c in f)
+    write_model(tmp_path / "sn", BOTTLE, "scan", obj_text="mtllib model_normalized.mtl\nusemtl box\n" + text)
+    cfg = Cfg(shapenet_root=str(tmp_path / "sn"), categories=("bottle",), scale=float(diagonal))
+    (entry,) = build_catalog(cfg, 0, tmp_path / "out", progress=False)
+    assert entry.status == "ok", entry.error
+    assert 8 < entry.capped_hole_mm < 11 and entry.filled_fraction > 0.99
+    assert entry.hausdorff_mm <= 1.2 < cfg.hausdorff_max_mm
+    assert entry.raw_volume_cm3 == pytest.approx(4 / 3 * np.pi * 4.0 ** 3, rel=0.02)

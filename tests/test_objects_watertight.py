@@ -291,3 +291,41 @@ def test_zero_thickness_bowl_stays_a_shell():
     assert wt.volume_m3 == pytest.approx(2 * R * bowl.area, rel=0.05)
     assert not contains(wt, [0, 0, -0.04]).any()
     assert wt.raw_volume_m3 == 0.0 and wt.filled_fraction == 1.0
+    assert wt.capped_hole_m == 0.0                             # an open sheet's rim is no hole to cap
+
+
+def scan_ball(hole_mm, radius=0.04, noise=0.00015, seed=0):
+    """A noisy scan of a ball (an orange, 8 cm): faces whose centres lie within hole_mm / 2 of the
+    top axis are missing, where the scanner saw nothing; vertices jitter 0.15 mm along the radius."""
+    s = trimesh.creation.icosphere(5, radius)
+    v = s.vertices * (1 + np.random.default_rng(seed).normal(0, noise / radius, (len(s.vertices), 1)))
+    c = v[s.faces].mean(axis=1)
+    return v, s.faces[(np.linalg.norm(c[:, :2], axis=1) > hole_mm / 2e3) | (c[:, 2] < 0)]
+
+
+def distance_to_disc(points, z, radius):
+    """Distance from points to the horizontal disc of that radius centred on the z axis at height z."""
+    rho = np.linalg.norm(points[:, :2], axis=1)
+    return np.hypot(np.maximum(rho - radius, 0.0), points[:, 2] - z)
+
+
+def test_scan_with_an_8mm_hole_is_filled_and_its_cap_measured_against_the_hole():
+    """Was rejected: the cap's centre lies ~5 mm from the nearest raw surface (more than hausdorff_max_mm)."""
+    v, f = scan_ball(8)
+    raw = trimesh.Trimesh(v, f, process=False)
+    rim = np.unique(raw.edges_sorted[trimesh.grouping.group_rows(raw.edges_sorted, require_count=1)])
+    rim_radius, rim_z = np.linalg.norm(v[rim, :2], axis=1).max(), v[rim, 2].mean()
+    assert rim_radius > 0.004
+    wt = run(v, f)
+    check_closed(wt)
+    assert wt.capped_hole_m == pytest.approx(2 * rim_radius, rel=0.1)
+    ball = 4 / 3 * math.pi * 0.04 ** 3
+    assert wt.raw_volume_m3 == pytest.approx(ball, rel=0.02) and wt.filled_fraction > 0.99
+    assert wt.volume_m3 == pytest.approx(4 / 3 * math.pi * (0.04 + R) ** 3, rel=0.02)
+    assert contains(wt, [[0, 0, rim_z - 0.001], [0, 0, 0]]).all()                  # no dent under the hole
+    pts = trimesh.sample.sample_surface(trimesh.Trimesh(wt.vertices, wt.faces), 20000, seed=1)[0]
+    to_raw = trimesh.proximity.closest_point(raw, pts)[1]
+    assert to_raw.max() > 0.002                                 # the cap, far from every raw face
+    to_hole = np.minimum(to_raw, distance_to_disc(pts, rim_z, rim_radius))
+    assert wt.hausdorff_m == pytest.approx(to_hole.max(), abs=2e-4)
+    assert wt.hausdorff_m <= 0.0012

@@ -64,9 +64,10 @@ from obman_gen.objects.watertight import WatertightParams, make_watertight
 from obman_gen.seeds import stage_rng
 from obman_gen.verified import cached, read_verified, write_verified
 
-CATALOG_VERSION = 4  # 2: missing texture images are a warning; 3: winding-number solids, shell check,
+CATALOG_VERSION = 5  # 2: missing texture images are a warning; 3: winding-number solids, shell check,
                      # objects.normalise, a missing .mtl is a warning; 4: paths relative to the catalog
-                     # folder on disk, files with size and hash records
+                     # folder on disk, files with size and hash records; 5: exact distances, caps over
+                     # holes measured against the hole, capped_hole_mm
 MIN_FILLED = 0.9     # share of what the raw mesh encloses that the watertight solid must hold
 NORMALISE_TOLERANCE = 0.05  # objects.normalise = auto leaves diagonals within 5% of 1 as they are
 OBJ_NAME = "model_normalized.obj"
@@ -107,6 +108,7 @@ class CatalogEntry:
     raw_volume_cm3: float = 0.0   # volume the raw mesh encloses (winding number of its closed parts), scaled
     filled_fraction: float = 1.0  # share of that volume inside the watertight solid (< 0.9: rejected, shell)
     raw_diagonal: float = 0.0     # bounding-box diagonal of the raw file's vertices, in file units
+    capped_hole_mm: float = 0.0   # widest hole of a closed part that the solid caps (loop diameter, scaled)
 
 
 _FIELDS = {f.name for f in dataclasses.fields(CatalogEntry)}
@@ -336,7 +338,7 @@ def process_model(ref: ModelRef, cfg, out_dir: Path, params: WatertightParams) -
         entry.raw_volume_cm3, entry.filled_fraction = wt.raw_volume_m3 * 1e6, wt.filled_fraction
         entry.hausdorff_mm = wt.hausdorff_m * 1e3
         entry.wt_to_raw_mm, entry.raw_to_wt_mm = wt.wt_to_raw_m * 1e3, wt.raw_to_wt_m * 1e3
-        entry.hidden_fraction = wt.hidden_fraction
+        entry.hidden_fraction, entry.capped_hole_mm = wt.hidden_fraction, wt.capped_hole_m * 1e3
         entry.com, entry.max_radius_m = [float(c) for c in wt.com], wt.max_radius_m
         entry.watertight_faces, entry.watertight_parts = len(wt.faces), wt.parts
         entry.extents_m = [float(e) for e in np.ptp(wt.vertices, axis=0)]
@@ -344,7 +346,8 @@ def process_model(ref: ModelRef, cfg, out_dir: Path, params: WatertightParams) -
             entry.error_kind = "hausdorff"
             entry.error = (f"{ref.obj_path}: watertight mesh is {entry.hausdorff_mm:.2f} mm from the raw mesh, "
                            f"more than objects.hausdorff_max_mm = {cfg.hausdorff_max_mm}; the model probably has "
-                           "holes wider than a few mm or gaps between parts; repair it or raise the bound")
+                           "narrow enclosed pockets or gaps between its parts, which the solid fills (holes of its "
+                           "closed parts are capped and measured against the hole); repair it or raise the bound")
         elif entry.filled_fraction < MIN_FILLED:
             entry.error_kind = "shell"
             entry.error = (f"{ref.obj_path}: the watertight solid holds {100 * entry.filled_fraction:.0f}% of the "

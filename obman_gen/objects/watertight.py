@@ -27,17 +27,19 @@ one, and the points of the Hausdorff measurement.
 
 Known limits: flat triangles bridge the offset's sharp concave creases, up to ~0.45 h beyond the
 offset; crevices and gaps between parts narrower than about 2 hole_close are filled; a hole in a
-closed part is capped about flat, so the cap lies up to about the hole's radius from the raw
-surface (counted in the Hausdorff distance). Parts that do not touch stay separate components of
-the one closed mesh (reported as `parts`).
+closed part is capped about flat (along the winding number's 0.5 level), so the cap lies up to
+about the hole's radius from the raw surface, but near the hole's fan patch (winding.py `caps`),
+which stands in for the missing surface in the Hausdorff distance (`capped_hole_m` is the widest
+such hole). Parts that do not touch stay separate components of the one closed mesh (`parts`).
 
 The reported Hausdorff distance is symmetric between the watertight solid and the raw surface:
-the larger of (a) the farthest watertight surface sample from the raw mesh and (b) the farthest
-raw surface sample from the watertight solid (0 inside it: internal, duplicate and covered faces
-are hidden by construction, and the surface-to-surface distance of an internal face says nothing
-about what the renderer shows). Since the watertight surface is the offset surface, (a) is at
-least `offset`; (b) catches raw geometry the solid failed to cover. The share of raw samples lying
-deeper than offset + h inside the solid (internal or covered faces) is `hidden_fraction`.
+the larger of (a) the farthest watertight surface sample from the raw mesh (its closed parts'
+holes patched) and (b) the farthest raw surface sample from the watertight solid (0 inside it:
+internal, duplicate and covered faces are hidden by construction, and the surface-to-surface
+distance of an internal face says nothing about what the renderer shows). Since the watertight
+surface is the offset surface, (a) is at least `offset`; (b) catches raw geometry the solid failed
+to cover. The share of raw samples lying deeper than offset + h inside the solid (internal or
+covered faces) is `hidden_fraction`.
 `raw_volume_m3` is the volume the raw mesh encloses and `filled_fraction` the share of it inside
 the solid, both from points spread evenly in the closed parts' bounding box (the catalog rejects a
 solid that holds less than 90% as a `shell`).
@@ -100,6 +102,7 @@ class WatertightMesh:
     grid_spacing_m: float
     grid_nodes: int
     raw_volume_m3: float = 0.0      # volume the raw mesh encloses (winding number, see winding.py)
+    capped_hole_m: float = 0.0      # widest hole of a closed part the solid caps (its loop's diameter)
     filled_fraction: float = 1.0    # share of the points the raw mesh encloses that the solid contains
 
 
@@ -337,7 +340,11 @@ def make_watertight(vertices: np.ndarray, faces: np.ndarray, rng: np.random.Gene
     # Symmetric Hausdorff between the watertight solid and the raw surface (see module doc).
     n = params.hausdorff_samples
     wt_pts, _ = sample_surface(wv, wf, n, rng)
-    wt_to_raw = float(raw_dist.exact(wt_pts).max())
+    to_raw = raw_dist.exact(wt_pts)
+    if len(surface.caps):                                      # caps over holes: to the hole's fan patch
+        fan = surface.caps.reshape(-1, 3)
+        to_raw = np.minimum(to_raw, SurfaceDistance(fan, np.arange(len(fan)).reshape(-1, 3)).exact(wt_pts))
+    wt_to_raw = float(to_raw.max())
     wt_dist = SurfaceDistance(wv, wf)
     raw_pts, _ = sample_surface(vertices, faces, n, rng)
     outside = ndimage.map_coordinates(field, ((raw_pts - lo) / h).T, order=1, mode="nearest") > 0
@@ -351,7 +358,8 @@ def make_watertight(vertices: np.ndarray, faces: np.ndarray, rng: np.random.Gene
         parts=len(solid.decompose()),
         hausdorff_m=max(wt_to_raw, raw_to_wt), wt_to_raw_m=wt_to_raw, raw_to_wt_m=raw_to_wt,
         hidden_fraction=float(hidden.mean()), grid_spacing_m=h, grid_nodes=int(field.size),
-        raw_volume_m3=raw_volume, filled_fraction=filled)
+        raw_volume_m3=raw_volume, filled_fraction=filled,
+        capped_hole_m=2 * max((hole.radius for hole in surface.holes), default=0.0))
 
 
 def enclosed_volume(surface: EnclosingSurface, vertices: np.ndarray, faces: np.ndarray) -> tuple[float, float]:

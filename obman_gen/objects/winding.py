@@ -12,7 +12,9 @@ the same frame and units, deterministically:
   - a part (faces connected through any shared edge) is *closed* when each loop of its boundary
     edges spans at most `max_hole_ratio` of the part's bounding-box diagonal: a scan with a missing
     patch or a bottle with an open mouth is closed, a bowl or a cup with a zero-thickness wall and
-    a label band are open.
+    a label band are open. `holes` are the boundary loops of the closed parts, and `caps` patches
+    each with a fan of triangles from the loop's centre (the watertight solid's cap over a hole is
+    measured against it).
 
 The raw mesh *encloses* a point when |winding number| of its closed parts there exceeds 0.5:
 the filled interior of closed parts whatever their holes, only the wall material of a double-walled
@@ -143,6 +145,7 @@ class EnclosingSurface:
         part_diag = _group_diagonal(v[f].reshape(-1, 3), np.repeat(part, 3), n_parts)
         closed = np.ones(n_parts, dtype=bool)
         holes = []
+        caps = np.zeros((0, 3, 3))
         if len(boundary):
             loop = _loops(boundary, len(v))
             n_loops = int(loop.max()) + 1
@@ -157,10 +160,13 @@ class EnclosingSurface:
             radius = np.zeros(n_loops)
             np.maximum.at(radius, ends_loop, np.linalg.norm(ends - centre[ends_loop], axis=1))
             holes = [Hole(centre[i], float(radius[i])) for i in range(n_loops) if closed[loop_part[i]]]
+            capped = closed[loop_part[loop]]                      # boundary edges of closed parts' holes
+            caps = np.stack([v[boundary[capped, 0]], v[boundary[capped, 1]], centre[loop[capped]]], axis=1)
         self.vertices = v
         self.faces = f
         self.closed_faces = f[closed[part]]
         self.holes = holes
+        self.caps = caps               # (n, 3, 3) triangles: each closed part's holes patched by a fan
         self.n_parts, self.n_closed = n_parts, int(closed.sum())
         used = np.unique(self.closed_faces)
         self.closed_bounds = np.array([v[used].min(axis=0), v[used].max(axis=0)]) if len(used) else None
