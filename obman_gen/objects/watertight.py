@@ -38,8 +38,8 @@ holes patched) and (b) the farthest raw surface sample from the watertight solid
 internal, duplicate and covered faces are hidden by construction, and the surface-to-surface
 distance of an internal face says nothing about what the renderer shows). Since the watertight
 surface is the offset surface, (a) is at least `offset`; (b) catches raw geometry the solid failed
-to cover. The share of raw samples lying deeper than offset + h inside the solid (internal or
-covered faces) is `hidden_fraction`.
+to cover. The share of raw samples (the first `hidden_samples`) lying deeper than offset + h inside
+the solid (internal or covered faces) is `hidden_fraction`.
 `raw_volume_m3` is the volume the raw mesh encloses and `filled_fraction` the share of it inside
 the solid, both from points spread evenly in the closed parts' bounding box (the catalog rejects a
 solid that holds less than 90% as a `shell`).
@@ -77,6 +77,7 @@ class WatertightParams:
     simplify_m: float = 0.0001      # manifold3d simplification tolerance
     samples_per_cell: float = 3.0   # raw surface samples per h^2 of area
     hausdorff_samples: int = 20000  # samples per side for the reported Hausdorff distance
+    hidden_samples: int = 4000      # of the raw ones, for hidden_fraction
     max_grid_nodes: int = 60_000_000
     min_thickness_m: float = 1e-5   # flatter than this (smallest principal extent) = flat mesh
     max_hole_ratio: float = 0.2     # a part whose holes span at most this share of its size is closed
@@ -348,9 +349,11 @@ def make_watertight(vertices: np.ndarray, faces: np.ndarray, rng: np.random.Gene
     wt_dist = SurfaceDistance(wv, wf)
     raw_pts, _ = sample_surface(vertices, faces, n, rng)
     outside = ndimage.map_coordinates(field, ((raw_pts - lo) / h).T, order=1, mode="nearest") > 0
-    raw_depth = wt_dist.exact(raw_pts)
-    raw_to_wt = float(raw_depth[outside].max()) if outside.any() else 0.0
-    hidden = ~outside & (raw_depth > params.offset_m + h)      # deeper than offset + h = hidden
+    raw_to_wt = float(wt_dist.exact(raw_pts[outside]).max()) if outside.any() else 0.0
+    # Deeper than offset + h = hidden; measured on the first hidden_samples (deep queries cost most).
+    m = min(params.hidden_samples, n)
+    hidden = ~outside[:m]
+    hidden[hidden] = wt_dist.exact(raw_pts[:m][hidden]) > params.offset_m + h
     raw_volume, filled = enclosed_volume(surface, wv, wf)
     return WatertightMesh(
         vertices=wv, faces=wf, volume_m3=volume, com=com,
