@@ -13,7 +13,8 @@ of watertighting (meaningful on a busy machine), "wall" the elapsed time.
 The target is a median of at most 1 s per object at at most 1 mm Hausdorff error for a
 20 cm object. "raw cm3" is the volume the raw mesh encloses and "fill" the share of it the solid
 holds. With --against REV, the same meshes also go through `obman_gen/objects/watertight.py` as it
-was at git revision REV (loaded into a temporary module), in the same run: its CPU time, the ratio,
+was at git revision REV (with that revision's distance.py and winding.py, loaded as temporary
+modules), in the same run: its CPU time, the ratio,
 and whether both give the same mesh. Prints figures, asserts nothing.
 """
 
@@ -53,17 +54,29 @@ def raw_mesh(category: str, index: int, seed: int, scale: float, min_faces: int)
     return v, f, gen
 
 
+REV_MODULES = ("distance", "winding", "watertight")   # obman_gen/objects/*.py that watertighting uses
+
+
 def watertight_at(rev: str):
-    """make_watertight of obman_gen/objects/watertight.py at a git revision, as a temporary module."""
+    """make_watertight of obman_gen/objects/watertight.py at a git revision, with the distance.py and
+    winding.py of that revision (those it has), loaded as temporary modules."""
     root = Path(__file__).resolve().parents[1]
-    text = subprocess.run(["git", "show", f"{rev}:obman_gen/objects/watertight.py"], cwd=root, check=True,
-                          capture_output=True, text=True).stdout
-    path = Path(tempfile.mkdtemp()) / "watertight_at_rev.py"
-    path.write_text(text)
-    spec = importlib.util.spec_from_file_location("watertight_at_rev", path)
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module
-    spec.loader.exec_module(module)
+    folder = Path(tempfile.mkdtemp())
+    module = None
+    for name in REV_MODULES:
+        shown = subprocess.run(["git", "show", f"{rev}:obman_gen/objects/{name}.py"], cwd=root,
+                               capture_output=True, text=True)
+        if shown.returncode:
+            continue
+        text = shown.stdout
+        for other in REV_MODULES:
+            text = text.replace(f"from obman_gen.objects.{other} import", f"from {other}_at_rev import")
+        path = folder / f"{name}_at_rev.py"
+        path.write_text(text)
+        spec = importlib.util.spec_from_file_location(path.stem, path)
+        module = importlib.util.module_from_spec(spec)
+        sys.modules[spec.name] = module
+        spec.loader.exec_module(module)
     return module.make_watertight, module.WatertightParams
 
 

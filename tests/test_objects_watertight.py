@@ -71,8 +71,9 @@ def test_interpenetrating_parts_become_one_solid():
              + manifold3d.Manifold.cube((0.02, 0.04, 0.02), True).translate((0.005, 0, 0)))
     area = union.surface_area()
     assert union.volume() + 0.9 * area * R < wt.volume_m3 < union.volume() + 1.1 * area * R
-    # Flat triangles bridge the offset's sharp concave creases: up to about half a grid step more.
-    assert wt.hausdorff_m <= R + 0.6 * WatertightParams().spacing_m
+    # Flat triangles bridged the offset's concave creases by up to half a grid step (1.10 mm here);
+    # the edges across them are split onto the offset.
+    assert wt.hausdorff_m <= R + 0.35 * WatertightParams().spacing_m
 
 
 def test_small_holes_are_closed():

@@ -25,12 +25,13 @@ digital plane of it has no 6-tunnels) nor into enclosed nodes. Every distance is
 triangle, an AABB tree); random surface samples only pick the grid nodes near the surface that get
 one, and the points of the Hausdorff measurement.
 
-Known limits: flat triangles bridge the offset's sharp concave creases, up to ~0.45 h beyond the
-offset; crevices and gaps between parts narrower than about 2 hole_close are filled; a hole in a
-closed part is capped about flat (along the winding number's 0.5 level), so the cap lies up to
-about the hole's radius from the raw surface, but near the hole's fan patch (winding.py `caps`),
-which stands in for the missing surface in the Hausdorff distance (`capped_hole_m` is the widest
-such hole). Parts that do not touch stay separate components of the one closed mesh (`parts`).
+Flat triangles bridging the offset's concave creases (up to ~0.5 h beyond it, where parts or
+walls meet) are split along the edges across them, onto the offset (`crease_splits` passes).
+Known limits: crevices and gaps between parts narrower than about 2 hole_close are filled; a
+hole in a closed part is capped about flat (along the winding number's 0.5 level), so the cap lies
+up to about the hole's radius from the raw surface, but near the hole's fan patch (winding.py
+`caps`), which stands in for the missing surface in the Hausdorff distance (`capped_hole_m` is the
+widest such hole). Parts that do not touch stay separate components of the one closed mesh (`parts`).
 
 The reported Hausdorff distance is symmetric between the watertight solid and the raw surface:
 the larger of (a) the farthest watertight surface sample from the raw mesh (its closed parts'
@@ -58,7 +59,7 @@ from skimage import measure
 
 from obman_gen.errors import ObmanError
 from obman_gen.objects.distance import SurfaceDistance, face_areas, sample_surface
-from obman_gen.objects.winding import EnclosingSurface
+from obman_gen.objects.winding import EnclosingSurface, unique_rows
 
 
 class WatertightError(ObmanError):
@@ -74,7 +75,8 @@ class WatertightParams:
     offset_m: float = 0.0006        # thickening of the raw surface
     spacing_ratio: float = 1.67     # grid spacing h / offset (2 already lets sheets leak: keep it)
     hole_close_m: float = 0.0012    # holes narrower than about this are capped
-    simplify_m: float = 0.0001      # manifold3d simplification tolerance
+    simplify_m: float = 0.0001      # manifold3d simplification tolerance (and of the crease splits)
+    crease_splits: int = 2          # passes of splitting edges that bridge the offset's concave creases
     samples_per_cell: float = 3.0   # raw surface samples per h^2 of area
     hausdorff_samples: int = 20000  # samples per side for the reported Hausdorff distance
     hidden_samples: int = 4000      # of the raw ones, for hidden_fraction
@@ -281,21 +283,57 @@ def _grid_field(vertices, faces, rng, p: WatertightParams):
     return field, lo, h, dist, surface
 
 
-def _project_to_offset(verts: np.ndarray, dist: SurfaceDistance, r: float, h: float) -> np.ndarray:
+def _project_to_offset(verts: np.ndarray, dist: SurfaceDistance, r: float, h: float) -> tuple[np.ndarray, np.ndarray]:
     """Move vertices onto the offset surface along the distance gradient.
 
     Marching cubes interpolates linearly along grid edges, but the unsigned distance is V-shaped
     across the raw surface, so vertices land up to ~h/3 inside (and simplification moves them a
     little more); one gradient step makes them exact for locally flat surfaces. Vertices far from
     the offset surface (caps over holes and crevices) are left where they are. The connectivity is
-    unchanged, so the mesh stays a closed 2-manifold.
+    unchanged, so the mesh stays a closed 2-manifold. Returns the vertices and which were moved.
     """
     d, cp = dist.closest(verts)
     move = (np.abs(d - r) < 0.5 * h) & (d > 1e-9)
     g = (verts[move] - cp[move]) / d[move, None]
     out = verts.copy()
     out[move] = cp[move] + g * r
-    return out
+    return out, move
+
+
+def _split_bridging_edges(verts: np.ndarray, faces: np.ndarray, on_offset: np.ndarray, dist: SurfaceDistance,
+                          r: float, tol: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Split every edge between two vertices on the offset surface whose midpoint lies more than tol
+    beyond it (flat triangles bridging the offset's concave creases, where parts or walls meet) at
+    that midpoint moved onto the offset; a face with 1, 2 or 3 split edges becomes 2, 3 or 4 faces of
+    the same orientation, so the mesh stays a closed 2-manifold. Returns vertices, faces, on_offset."""
+    corners = np.stack([faces, np.roll(faces, -1, axis=1)], axis=-1).reshape(-1, 2)  # edge k: (f[k], f[k+1])
+    _, edge, _ = unique_rows(np.sort(corners, axis=1))
+    ends = np.zeros((edge.max() + 1, 2), dtype=np.int64)
+    ends[edge] = corners
+    candidate = np.flatnonzero(on_offset[ends].all(axis=1))
+    mid = verts[ends[candidate]].mean(axis=1)
+    d, cp = dist.closest(mid)
+    split = d > r + tol
+    if not split.any():
+        return verts, faces, on_offset
+    new_index = np.full(len(ends), -1)
+    new_index[candidate[split]] = len(verts) + np.arange(split.sum())
+    moved = cp[split] + (mid[split] - cp[split]) / d[split, None] * r
+    m = new_index[edge].reshape(-1, 3)                  # new vertex on edge k of each face, or -1
+    v0, v1, v2 = faces.T
+    m0, m1, m2 = m.T
+    out = [faces[(m < 0).all(axis=1)]]
+    for k in range(3):                                  # rotated so that the split edges come first
+        a, b, c = np.roll(faces, -k, axis=1).T
+        ma, mb, mc = np.roll(m, -k, axis=1).T
+        one = (ma >= 0) & (mb < 0) & (mc < 0)
+        out += [np.stack([a, ma, c], 1)[one], np.stack([ma, b, c], 1)[one]]
+        two = (ma >= 0) & (mb >= 0) & (mc < 0)
+        out += [np.stack([ma, b, mb], 1)[two], np.stack([a, ma, mb], 1)[two], np.stack([a, mb, c], 1)[two]]
+    three = (m >= 0).all(axis=1)
+    out += [np.stack(t, 1)[three] for t in ((v0, m0, m2), (m0, v1, m1), (m2, m1, v2), (m0, m1, m2))]
+    return (np.concatenate([verts, moved]), np.concatenate(out),
+            np.concatenate([on_offset, np.ones(len(moved), dtype=bool)]))
 
 
 def _manifold_from_field(field: np.ndarray, lo: np.ndarray, h: float, p: WatertightParams):
@@ -330,9 +368,11 @@ def make_watertight(vertices: np.ndarray, faces: np.ndarray, rng: np.random.Gene
     field, lo, h, raw_dist, surface = _grid_field(vertices, faces, rng, params)
     solid = _manifold_from_field(field, lo, h, params)
     out = solid.to_mesh64()
-    wv = _project_to_offset(np.asarray(out.vert_properties, dtype=np.float64)[:, :3], raw_dist,
-                            params.offset_m, h)
+    wv, on_offset = _project_to_offset(np.asarray(out.vert_properties, dtype=np.float64)[:, :3], raw_dist,
+                                       params.offset_m, h)
     wf = np.asarray(out.tri_verts, dtype=np.int64)
+    for _ in range(params.crease_splits):
+        wv, wf, on_offset = _split_bridging_edges(wv, wf, on_offset, raw_dist, params.offset_m, params.simplify_m)
     volume, com = mass_properties(wv, wf)
     if not volume > 0:
         raise WatertightError("watertight solid has no volume; the mesh is degenerate: replace it",
