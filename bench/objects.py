@@ -14,8 +14,8 @@ The target is a median of at most 1 s per object at at most 1 mm Hausdorff error
 20 cm object. "raw cm3" is the volume the raw mesh encloses and "fill" the share of it the solid
 holds. With --against REV, the same meshes also go through `obman_gen/objects/watertight.py` as it
 was at git revision REV (with that revision's distance.py and winding.py, loaded as temporary
-modules), in the same run: its CPU time, the ratio,
-and whether both give the same mesh. Prints figures, asserts nothing.
+modules), in the same run: its CPU time, the ratio, and whether both give the same mesh. Prints
+figures, asserts nothing.
 """
 
 from __future__ import annotations

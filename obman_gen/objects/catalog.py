@@ -66,8 +66,8 @@ from obman_gen.verified import cached, read_verified, write_verified
 
 CATALOG_VERSION = 5  # 2: missing texture images are a warning; 3: winding-number solids, shell check,
                      # objects.normalise, a missing .mtl is a warning; 4: paths relative to the catalog
-                     # folder on disk, files with size and hash records; 5: exact distances, caps over
-                     # holes measured against the hole, capped_hole_mm
+                     # folder on disk, files with size and hash records; 5: exact distances, crease
+                     # splits, caps over holes measured against the hole, capped_hole_mm
 MIN_FILLED = 0.9     # share of what the raw mesh encloses that the watertight solid must hold
 NORMALISE_TOLERANCE = 0.05  # objects.normalise = auto leaves diagonals within 5% of 1 as they are
 OBJ_NAME = "model_normalized.obj"

@@ -267,7 +267,7 @@ def _grid_field(vertices, faces, rng, p: WatertightParams):
     dist = SurfaceDistance(vertices, faces)
 
     # Nodes near the surface (within 2 cells of a cell holding a sample or a face centroid) get
-    # their exact distance; the others are farther than r + h from it.
+    # their exact distance; the others count as farther than hole_close + h.
     cells = np.rint((samples - lo) / h).astype(np.int64)
     near = np.zeros(shape, dtype=bool)
     near[cells[:, 0], cells[:, 1], cells[:, 2]] = True
