@@ -21,22 +21,26 @@ unless the winding number says otherwise (an enclosed cavity it does not enclose
 than hole_close + h from the surface, is outside; what a closed part encloses through its holes is
 inside: see `_outside_far`). The outside then grows back towards the surface, never through the
 band within offset + h/4 of the surface (its thickness 2 offset + h/2 = 1.7 h exceeds h, so a
-digital plane of it has no 6-tunnels) nor into enclosed nodes. Nothing depends on random samples
-but distances (which are made exact where a sign or a crossing depends on them).
+digital plane of it has no 6-tunnels) nor into enclosed nodes. Every distance is exact (point to
+triangle, an AABB tree); random surface samples only pick the grid nodes near the surface that get
+one, and the points of the Hausdorff measurement.
 
-Known limits: flat triangles bridge the offset's sharp concave creases, up to ~0.45 h beyond the
-offset; crevices and gaps between parts narrower than about 2 hole_close are filled; a hole in a
-closed part is capped about flat, so the cap lies up to about the hole's radius from the raw
-surface (counted in the Hausdorff distance). Parts that do not touch stay separate components of
-the one closed mesh (reported as `parts`).
+Flat triangles bridging the offset's concave creases (up to ~0.5 h beyond it, where parts or
+walls meet) are split along the edges across them, onto the offset (`crease_splits` passes).
+Known limits: crevices and gaps between parts narrower than about 2 hole_close are filled; a
+hole in a closed part is capped about flat (along the winding number's 0.5 level), so the cap lies
+up to about the hole's radius from the raw surface, but near the hole's fan patch (winding.py
+`caps`), which stands in for the missing surface in the Hausdorff distance (`capped_hole_m` is the
+widest such hole). Parts that do not touch stay separate components of the one closed mesh (`parts`).
 
 The reported Hausdorff distance is symmetric between the watertight solid and the raw surface:
-the larger of (a) the farthest watertight surface sample from the raw mesh and (b) the farthest
-raw surface sample from the watertight solid (0 inside it: internal, duplicate and covered faces
-are hidden by construction, and the surface-to-surface distance of an internal face says nothing
-about what the renderer shows). Since the watertight surface is the offset surface, (a) is at
-least `offset`; (b) catches raw geometry the solid failed to cover. The share of raw samples lying
-deeper than offset + h inside the solid (internal or covered faces) is `hidden_fraction`.
+the larger of (a) the farthest watertight surface sample from the raw mesh (its closed parts'
+holes patched) and (b) the farthest raw surface sample from the watertight solid (0 inside it:
+internal, duplicate and covered faces are hidden by construction, and the surface-to-surface
+distance of an internal face says nothing about what the renderer shows). Since the watertight
+surface is the offset surface, (a) is at least `offset`; (b) catches raw geometry the solid failed
+to cover. The share of raw samples (the first `hidden_samples`) lying deeper than offset + h inside
+the solid (internal or covered faces) is `hidden_fraction`.
 `raw_volume_m3` is the volume the raw mesh encloses and `filled_fraction` the share of it inside
 the solid, both from points spread evenly in the closed parts' bounding box (the catalog rejects a
 solid that holds less than 90% as a `shell`).
@@ -55,7 +59,7 @@ from skimage import measure
 
 from obman_gen.errors import ObmanError
 from obman_gen.objects.distance import SurfaceDistance, face_areas, sample_surface
-from obman_gen.objects.winding import EnclosingSurface
+from obman_gen.objects.winding import EnclosingSurface, unique_rows
 
 
 class WatertightError(ObmanError):
@@ -71,9 +75,11 @@ class WatertightParams:
     offset_m: float = 0.0006        # thickening of the raw surface
     spacing_ratio: float = 1.67     # grid spacing h / offset (2 already lets sheets leak: keep it)
     hole_close_m: float = 0.0012    # holes narrower than about this are capped
-    simplify_m: float = 0.0001      # manifold3d simplification tolerance
+    simplify_m: float = 0.0001      # manifold3d simplification tolerance (and of the crease splits)
+    crease_splits: int = 2          # passes of splitting edges that bridge the offset's concave creases
     samples_per_cell: float = 3.0   # raw surface samples per h^2 of area
     hausdorff_samples: int = 20000  # samples per side for the reported Hausdorff distance
+    hidden_samples: int = 4000      # of the raw ones, for hidden_fraction
     max_grid_nodes: int = 60_000_000
     min_thickness_m: float = 1e-5   # flatter than this (smallest principal extent) = flat mesh
     max_hole_ratio: float = 0.2     # a part whose holes span at most this share of its size is closed
@@ -99,6 +105,7 @@ class WatertightMesh:
     grid_spacing_m: float
     grid_nodes: int
     raw_volume_m3: float = 0.0      # volume the raw mesh encloses (winding number, see winding.py)
+    capped_hole_m: float = 0.0      # widest hole of a closed part the solid caps (its loop's diameter)
     filled_fraction: float = 1.0    # share of the points the raw mesh encloses that the solid contains
 
 
@@ -228,6 +235,18 @@ class _HoleQueries:
         return out
 
 
+def _blocked_nonzero(mask: np.ndarray, b: int = 8) -> tuple[np.ndarray, ...]:
+    """np.nonzero(mask) of a 3-D array, ordered block by block (b^3 nodes) instead of row by row:
+    queries of the AABB tree in that order reuse its cache (~8% faster than rows)."""
+    shape = np.array(mask.shape)
+    blocks = -(-shape // b)
+    padded = np.zeros(blocks * b, dtype=bool)
+    padded[:shape[0], :shape[1], :shape[2]] = mask
+    blocked = padded.reshape(blocks[0], b, blocks[1], b, blocks[2], b).transpose(0, 2, 4, 1, 3, 5)
+    bi, bj, bk, i, j, k = np.nonzero(blocked)
+    return bi * b + i, bj * b + j, bk * b + k
+
+
 def _grid_field(vertices, faces, rng, p: WatertightParams):
     """Signed field on the grid (negative inside), its origin and spacing, and the raw distance."""
     h = p.spacing_m
@@ -244,22 +263,18 @@ def _grid_field(vertices, faces, rng, p: WatertightParams):
                               "normalised and objects.scale right?", "too_large")
     area = face_areas(vertices, faces).sum()
     n_samples = int(min(max(area * p.samples_per_cell / h ** 2, 1000), 4_000_000))
-    dist = SurfaceDistance(vertices, faces, *sample_surface(vertices, faces, n_samples, rng))
+    samples = np.concatenate([sample_surface(vertices, faces, n_samples, rng)[0], vertices[faces].mean(axis=1)])
+    dist = SurfaceDistance(vertices, faces)
 
-    # Nodes near the surface: within 2 cells of a cell holding a sample. Their distance to the
-    # nearest sample is an upper bound (by at most ~0.4 h); it is made exact where it matters.
-    cells = np.rint((dist.samples - lo) / h).astype(np.int64)
-    surface = np.zeros(shape, dtype=bool)
-    surface[cells[:, 0], cells[:, 1], cells[:, 2]] = True
-    band = ndimage.binary_dilation(surface, structure=ndimage.generate_binary_structure(3, 2), iterations=2)
-    idx = np.nonzero(band)
-    nodes = lo + np.stack(idx, axis=1) * h
+    # Nodes near the surface (within 2 cells of a cell holding a sample or a face centroid) get
+    # their exact distance; the others count as farther than hole_close + h.
+    cells = np.rint((samples - lo) / h).astype(np.int64)
+    near = np.zeros(shape, dtype=bool)
+    near[cells[:, 0], cells[:, 1], cells[:, 2]] = True
+    band = ndimage.binary_dilation(near, structure=ndimage.generate_binary_structure(3, 2), iterations=2)
+    idx = _blocked_nonzero(band)
+    ud = dist.exact(lo + np.stack(idx, axis=1) * h)
     surface = EnclosingSurface(vertices, faces, p.max_hole_ratio, p.enclosed_samples)
-    ud, neighbours = dist.nearest(nodes, upper=max(r + 2 * h, p.hole_close_m + h))
-    exact = np.zeros(len(ud), dtype=bool)
-    sign_critical = (ud > r) & (ud < r + 0.7 * h)     # might be inside the blocking band below
-    ud[sign_critical] = dist.exact(nodes[sign_critical], neighbours[sign_critical])
-    exact |= sign_critical
     field = np.full(shape, h, dtype=np.float32)
     field[idx] = np.minimum(ud - r, h)
 
@@ -271,49 +286,66 @@ def _grid_field(vertices, faces, rng, p: WatertightParams):
     deep[idx] = ud > p.hole_close_m + h
     outside, enclosed = _outside_far(far, deep, field > 0, lo, h, surface)
     # The growth (6-connected) is blocked by the band within offset + h / 4 of the surface, which
-    # is thicker than h and so has no 6-tunnels, with a margin for distance errors; one last step
-    # then reaches the outer nodes of that margin.
+    # is thicker than h and so has no 6-tunnels; one last step then reaches the outer nodes of
+    # that band. Enclosed nodes get -h; marching cubes interpolates the exact values elsewhere.
     steps = int(math.ceil(math.sqrt(3.0) * p.hole_close_m / h)) + 1
     outside = ndimage.binary_dilation(outside, iterations=steps, mask=(field > 0.25 * h) & ~enclosed)
     outside |= ndimage.binary_dilation(outside) & (field > 0) & ~enclosed
     field[(field > 0) & ~outside] = -h
-
-    # Exact values at both ends of every grid edge the surface crosses (marching cubes interpolates
-    # them); enclosed nodes keep -h. Sign is unchanged: only approximate values above r+0.7h remain.
-    positive = field > 0
-    crossing = np.zeros(shape, dtype=bool)
-    for axis in range(3):
-        a = [slice(None)] * 3
-        b = [slice(None)] * 3
-        a[axis], b[axis] = slice(1, None), slice(None, -1)
-        change = positive[tuple(a)] != positive[tuple(b)]
-        crossing[tuple(a)] |= change
-        crossing[tuple(b)] |= change
-    crossing &= field != -h
-    todo = crossing[idx] & ~exact
-    ud[todo] = dist.exact(nodes[todo], neighbours[todo])
-    field[tuple(i[todo] for i in idx)] = np.minimum(ud[todo] - r, h)
-    missing = np.argwhere(crossing & ~band)           # crossing nodes beyond the band (rare)
-    if len(missing):
-        field[tuple(missing.T)] = np.minimum(dist.exact(lo + missing * h) - r, h)
     return field, lo, h, dist, surface
 
 
-def _project_to_offset(verts: np.ndarray, dist: SurfaceDistance, r: float, h: float) -> np.ndarray:
+def _project_to_offset(verts: np.ndarray, dist: SurfaceDistance, r: float, h: float) -> tuple[np.ndarray, np.ndarray]:
     """Move vertices onto the offset surface along the distance gradient.
 
     Marching cubes interpolates linearly along grid edges, but the unsigned distance is V-shaped
     across the raw surface, so vertices land up to ~h/3 inside (and simplification moves them a
     little more); one gradient step makes them exact for locally flat surfaces. Vertices far from
     the offset surface (caps over holes and crevices) are left where they are. The connectivity is
-    unchanged, so the mesh stays a closed 2-manifold.
+    unchanged, so the mesh stays a closed 2-manifold. Returns the vertices and which were moved.
     """
     d, cp = dist.closest(verts)
     move = (np.abs(d - r) < 0.5 * h) & (d > 1e-9)
     g = (verts[move] - cp[move]) / d[move, None]
     out = verts.copy()
     out[move] = cp[move] + g * r
-    return out
+    return out, move
+
+
+def _split_bridging_edges(verts: np.ndarray, faces: np.ndarray, on_offset: np.ndarray, dist: SurfaceDistance,
+                          r: float, tol: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Split every edge between two vertices on the offset surface whose midpoint lies more than tol
+    beyond it (flat triangles bridging the offset's concave creases, where parts or walls meet) at
+    that midpoint moved onto the offset; a face with 1, 2 or 3 split edges becomes 2, 3 or 4 faces of
+    the same orientation, so the mesh stays a closed 2-manifold. Returns vertices, faces, on_offset."""
+    corners = np.stack([faces, np.roll(faces, -1, axis=1)], axis=-1).reshape(-1, 2)  # edge k: (f[k], f[k+1])
+    _, edge, _ = unique_rows(np.sort(corners, axis=1))
+    ends = np.zeros((edge.max() + 1, 2), dtype=np.int64)
+    ends[edge] = corners
+    candidate = np.flatnonzero(on_offset[ends].all(axis=1))
+    mid = verts[ends[candidate]].mean(axis=1)
+    d, cp = dist.closest(mid)
+    split = d > r + tol
+    if not split.any():
+        return verts, faces, on_offset
+    new_index = np.full(len(ends), -1)
+    new_index[candidate[split]] = len(verts) + np.arange(split.sum())
+    moved = cp[split] + (mid[split] - cp[split]) / d[split, None] * r
+    m = new_index[edge].reshape(-1, 3)                  # new vertex on edge k of each face, or -1
+    v0, v1, v2 = faces.T
+    m0, m1, m2 = m.T
+    out = [faces[(m < 0).all(axis=1)]]
+    for k in range(3):                                  # rotated so that the split edges come first
+        a, b, c = np.roll(faces, -k, axis=1).T
+        ma, mb, mc = np.roll(m, -k, axis=1).T
+        one = (ma >= 0) & (mb < 0) & (mc < 0)
+        out += [np.stack([a, ma, c], 1)[one], np.stack([ma, b, c], 1)[one]]
+        two = (ma >= 0) & (mb >= 0) & (mc < 0)
+        out += [np.stack([ma, b, mb], 1)[two], np.stack([a, ma, mb], 1)[two], np.stack([a, mb, c], 1)[two]]
+    three = (m >= 0).all(axis=1)
+    out += [np.stack(t, 1)[three] for t in ((v0, m0, m2), (m0, v1, m1), (m2, m1, v2), (m0, m1, m2))]
+    return (np.concatenate([verts, moved]), np.concatenate(out),
+            np.concatenate([on_offset, np.ones(len(moved), dtype=bool)]))
 
 
 def _manifold_from_field(field: np.ndarray, lo: np.ndarray, h: float, p: WatertightParams):
@@ -348,9 +380,11 @@ def make_watertight(vertices: np.ndarray, faces: np.ndarray, rng: np.random.Gene
     field, lo, h, raw_dist, surface = _grid_field(vertices, faces, rng, params)
     solid = _manifold_from_field(field, lo, h, params)
     out = solid.to_mesh64()
-    wv = _project_to_offset(np.asarray(out.vert_properties, dtype=np.float64)[:, :3], raw_dist,
-                            params.offset_m, h)
+    wv, on_offset = _project_to_offset(np.asarray(out.vert_properties, dtype=np.float64)[:, :3], raw_dist,
+                                       params.offset_m, h)
     wf = np.asarray(out.tri_verts, dtype=np.int64)
+    for _ in range(params.crease_splits):
+        wv, wf, on_offset = _split_bridging_edges(wv, wf, on_offset, raw_dist, params.offset_m, params.simplify_m)
     volume, com = mass_properties(wv, wf)
     if not volume > 0:
         raise WatertightError("watertight solid has no volume; the mesh is degenerate: replace it",
@@ -359,14 +393,19 @@ def make_watertight(vertices: np.ndarray, faces: np.ndarray, rng: np.random.Gene
     # Symmetric Hausdorff between the watertight solid and the raw surface (see module doc).
     n = params.hausdorff_samples
     wt_pts, _ = sample_surface(wv, wf, n, rng)
-    wt_to_raw = float(raw_dist.exact(wt_pts).max())
-    n_wt = int(min(max(face_areas(wv, wf).sum() / h ** 2, 1000), 4_000_000))
-    wt_dist = SurfaceDistance(wv, wf, *sample_surface(wv, wf, n_wt, rng))
+    to_raw = raw_dist.exact(wt_pts)
+    if len(surface.caps):                                      # caps over holes: to the hole's fan patch
+        fan = surface.caps.reshape(-1, 3)
+        to_raw = np.minimum(to_raw, SurfaceDistance(fan, np.arange(len(fan)).reshape(-1, 3)).exact(wt_pts))
+    wt_to_raw = float(to_raw.max())
+    wt_dist = SurfaceDistance(wv, wf)
     raw_pts, _ = sample_surface(vertices, faces, n, rng)
     outside = ndimage.map_coordinates(field, ((raw_pts - lo) / h).T, order=1, mode="nearest") > 0
     raw_to_wt = float(wt_dist.exact(raw_pts[outside]).max()) if outside.any() else 0.0
-    # Deeper than offset + h (beyond the nearest-sample bound, so surely deeper) = hidden.
-    hidden = ~outside & ~np.isfinite(wt_dist.nearest(raw_pts, upper=params.offset_m + h)[0])
+    # Deeper than offset + h = hidden; measured on the first hidden_samples (deep queries cost most).
+    m = min(params.hidden_samples, n)
+    hidden = ~outside[:m]
+    hidden[hidden] = wt_dist.exact(raw_pts[:m][hidden]) > params.offset_m + h
     raw_volume, filled = enclosed_volume(surface, wv, wf)
     return WatertightMesh(
         vertices=wv, faces=wf, volume_m3=volume, com=com,
@@ -374,7 +413,8 @@ def make_watertight(vertices: np.ndarray, faces: np.ndarray, rng: np.random.Gene
         parts=len(solid.decompose()),
         hausdorff_m=max(wt_to_raw, raw_to_wt), wt_to_raw_m=wt_to_raw, raw_to_wt_m=raw_to_wt,
         hidden_fraction=float(hidden.mean()), grid_spacing_m=h, grid_nodes=int(field.size),
-        raw_volume_m3=raw_volume, filled_fraction=filled)
+        raw_volume_m3=raw_volume, filled_fraction=filled,
+        capped_hole_m=2 * max((hole.radius for hole in surface.holes), default=0.0))
 
 
 def enclosed_volume(surface: EnclosingSurface, vertices: np.ndarray, faces: np.ndarray) -> tuple[float, float]:

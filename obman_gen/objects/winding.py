@@ -12,7 +12,9 @@ the same frame and units, deterministically:
   - a part (faces connected through any shared edge) is *closed* when each loop of its boundary
     edges spans at most `max_hole_ratio` of the part's bounding-box diagonal: a scan with a missing
     patch or a bottle with an open mouth is closed, a bowl or a cup with a zero-thickness wall and
-    a label band are open.
+    a label band are open. `holes` are the boundary loops of the closed parts, and `caps` patches
+    each with a fan of triangles from the loop's centre (the watertight solid's cap over a hole is
+    measured against it).
 
 The raw mesh *encloses* a point when |winding number| of its closed parts there exceeds 0.5:
 the filled interior of closed parts whatever their holes, only the wall material of a double-walled
@@ -45,11 +47,23 @@ class Hole:
 
 def unique_rows(a: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Rows of a (N, k) array in lexicographic order without repeats: (index of the first of each in
-    a, index of each row's unique row, counts). Like np.unique(axis=0), several times faster."""
-    order = np.lexsort(a.T[::-1])
-    s = a[order]
-    new = np.ones(len(a), dtype=bool)
-    new[1:] = (s[1:] != s[:-1]).any(axis=1)
+    a, index of each row's unique row, counts). Like np.unique(axis=0), several times faster (rows
+    of small non-negative integers are packed into one int64 key and sorted once)."""
+    a = np.asarray(a)
+    bits = int(a.max()).bit_length() if a.dtype.kind in "iu" and len(a) and a.min() >= 0 else 64
+    if bits * a.shape[1] <= 63:
+        key = np.zeros(len(a), dtype=np.int64)
+        for col in a.T.astype(np.int64):
+            key = (key << bits) | col
+        order = np.argsort(key, kind="stable")
+        s = key[order]
+        new = np.ones(len(a), dtype=bool)
+        new[1:] = s[1:] != s[:-1]
+    else:
+        order = np.lexsort(a.T[::-1])
+        s = a[order]
+        new = np.ones(len(a), dtype=bool)
+        new[1:] = (s[1:] != s[:-1]).any(axis=1)
     group = np.cumsum(new) - 1
     inverse = np.empty(len(a), dtype=np.int64)
     inverse[order] = group
@@ -102,12 +116,14 @@ def _parts_and_boundary(faces: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.n
 
 
 def _group_diagonal(points: np.ndarray, group: np.ndarray, n: int) -> np.ndarray:
-    """Bounding-box diagonal of the points of each group 0..n-1."""
-    lo = np.full((n, 3), np.inf)
-    hi = np.full((n, 3), -np.inf)
-    np.minimum.at(lo, group, points)
-    np.maximum.at(hi, group, points)
-    return np.linalg.norm(hi - lo, axis=1)
+    """Bounding-box diagonal of the points of each group 0..n-1 (0 for an empty group)."""
+    order = np.argsort(group, kind="stable")
+    g, p = group[order], points[order]
+    start = np.flatnonzero(np.r_[True, g[1:] != g[:-1]]) if len(g) else np.zeros(0, int)
+    out = np.zeros(n)
+    if len(start):
+        out[g[start]] = np.linalg.norm(np.maximum.reduceat(p, start) - np.minimum.reduceat(p, start), axis=1)
+    return out
 
 
 def _loops(boundary: np.ndarray, n_vertices: int) -> np.ndarray:
@@ -129,6 +145,7 @@ class EnclosingSurface:
         part_diag = _group_diagonal(v[f].reshape(-1, 3), np.repeat(part, 3), n_parts)
         closed = np.ones(n_parts, dtype=bool)
         holes = []
+        caps = np.zeros((0, 3, 3))
         if len(boundary):
             loop = _loops(boundary, len(v))
             n_loops = int(loop.max()) + 1
@@ -143,10 +160,13 @@ class EnclosingSurface:
             radius = np.zeros(n_loops)
             np.maximum.at(radius, ends_loop, np.linalg.norm(ends - centre[ends_loop], axis=1))
             holes = [Hole(centre[i], float(radius[i])) for i in range(n_loops) if closed[loop_part[i]]]
+            capped = closed[loop_part[loop]]                      # boundary edges of closed parts' holes
+            caps = np.stack([v[boundary[capped, 0]], v[boundary[capped, 1]], centre[loop[capped]]], axis=1)
         self.vertices = v
         self.faces = f
         self.closed_faces = f[closed[part]]
         self.holes = holes
+        self.caps = caps               # (n, 3, 3) triangles: each closed part's holes patched by a fan
         self.n_parts, self.n_closed = n_parts, int(closed.sum())
         used = np.unique(self.closed_faces)
         self.closed_bounds = np.array([v[used].min(axis=0), v[used].max(axis=0)]) if len(used) else None
