@@ -4,6 +4,7 @@ same settings, same process), memory, noise; and the quality table the recipe's 
     PYTHONPATH=. python bench/render.py [--width 256] [--samples 12] [--threads 2] [--n 8]
         [--rss-samples 200] [--reference-samples 1024] [--physical] [--no-composite]
     PYTHONPATH=. python bench/render.py --quality [--quality-samples 4] [--reference-samples 1024]
+        [--modes sh,physical] [--counts 1,2,4] [--subsurface on,off]
 
 --quality renders real pipeline samples (bench/real_samples.py: the obman recipe's SceneSampler, body,
 hand, object, background, 256x256) in both lighting modes: per sample count, the PSNR of every pass
@@ -12,6 +13,9 @@ rendered), the lowest over the samples, and seconds per sample (Renderer.render:
 label renders, read-back); SH mode without denoising and its full pass composited from the other two,
 physical mode with OpenImageDenoise. It ends with the fewest samples reaching the target on every
 pass of every sample (SH 40 dB, physical 35 dB): the lighting modes' defaults in obman_gen/recipe.py.
+Physical samples are developed as the pipeline develops them (metered exposure, AgX), the reference too.
+--subsurface on,off repeats the physical table with skin's subsurface scattering switched off in this
+process (render/cycles.py's SKIN_SUBSURFACE weight 0), references included: its cost and its noise.
 
 The scene stands in for a real sample: a ~12k-triangle box body plus a ~20k-triangle textured sphere
 (about Anny's 27k-triangle body plus an object), ObMan's SH lighting (or an area light), a photo
@@ -91,15 +95,19 @@ QUALITY = {"sh": {"counts": (1, 2, 4, 8, 12, 16, 24, 32), "denoise": False, "tar
            "physical": {"counts": (1, 2, 4, 8, 12, 16, 24, 32, 64), "denoise": True, "target_db": 35.0}}
 
 
-def quality_table(mode: str, n: int, reference_samples: int, threads: int, width: int = 256) -> int:
-    """Print the sample-count / PSNR / time table of `mode` on `n` real samples that the keep rules keep;
-    return the fewest samples reaching the mode's target on every pass of every sample (0: none)."""
+def quality_table(mode: str, n: int, reference_samples: int, threads: int, width: int = 256,
+                  counts: tuple = (), subsurface: bool = True) -> int:
+    """Print the sample-count / PSNR / time table of `mode` on `n` real samples that the keep rules keep
+    (`counts`: these sample counts only); return the fewest samples reaching the mode's target on every
+    pass of every sample (0: none). `subsurface` False renders skin without subsurface scattering."""
     q = QUALITY[mode]
     recipe = obman_recipe(mode, width)
     r = recipe.render
     sampler = sampler_for(recipe)  # before bpy: the stage workers re-import this script
+    from obman_gen.render import cycles
     from obman_gen.render.cycles import Renderer
 
+    cycles.SKIN_SUBSURFACE["Subsurface Weight"] = 1.0 if subsurface else 0.0
     renderer = Renderer(RenderSettings(samples=reference_samples, adaptive_threshold=0.0, denoise=False,
                                        max_bounces=r.max_bounces, threads=threads, seed=recipe.dataset.seed,
                                        composite_full=False))
@@ -112,7 +120,8 @@ def quality_table(mode: str, n: int, reference_samples: int, threads: int, width
                 kept.append((index, scene, reference))
             start = index + 1
     print(f"# {mode} lighting, {width}x{width}, samples train {[k[0] for k in kept]} of the obman recipe, "
-          f"PSNR (dB) against {reference_samples} spp, lowest over the {n} samples; s/sample = Renderer.render")
+          f"PSNR (dB) against {reference_samples} spp, lowest over the {n} samples; s/sample = Renderer.render"
+          + ("" if mode == "sh" else f"; skin subsurface {'on' if subsurface else 'off'}"))
     if mode == "sh":
         renderer.configure(dataclasses.replace(renderer.settings, composite_full=True))
         worst, same = np.inf, True
@@ -125,7 +134,7 @@ def quality_table(mode: str, n: int, reference_samples: int, threads: int, width
               f"{worst:.1f} dB lowest; labels (segm, depth) identical: {same}")
     print(f"{'samples':>7} {'denoise':>7} {'full':>6} {'hand':>6} {'obj':>6} {'s/sample':>9}")
     chosen = 0
-    for count in q["counts"]:
+    for count in counts or q["counts"]:
         renderer.configure(RenderSettings(samples=count, adaptive_threshold=r.adaptive_threshold,
                                           denoise=q["denoise"], max_bounces=r.max_bounces, composite_full=True))
         lowest, seconds = {p: np.inf for p in PASSES}, []
@@ -160,12 +169,19 @@ def main():
                         "real samples (see above), instead of the timing")
     parser.add_argument("--quality-samples", type=int, default=4, help="real samples in the quality table")
     parser.add_argument("--modes", default="sh,physical", help="lighting modes of the quality table")
+    parser.add_argument("--counts", default="", help="sample counts of the quality table (default: all)")
+    parser.add_argument("--subsurface", default="on", help="physical quality table with skin subsurface "
+                        "scattering on, off, or both (on,off), in this order")
     args = parser.parse_args()
     sys.stdout.reconfigure(line_buffering=True)  # progress lines appear while Blender logs
     if args.quality:
-        chosen = {mode: quality_table(mode, args.quality_samples, args.reference_samples or 1024, args.threads)
-                  for mode in args.modes.split(",")}
-        print("defaults from measured quality: " + ", ".join(f"{m} {c}" for m, c in chosen.items()))
+        counts = tuple(int(c) for c in args.counts.split(",") if c)
+        runs = [(mode, sss == "on") for mode in args.modes.split(",")
+                for sss in (args.subsurface.split(",") if mode == "physical" else ("on",))]
+        chosen = {(mode, sss): quality_table(mode, args.quality_samples, args.reference_samples or 1024,
+                                             args.threads, counts=counts, subsurface=sss) for mode, sss in runs}
+        names = {(m, sss): m if m == "sh" else f"{m} subsurface {'on' if sss else 'off'}" for m, sss in runs}
+        print("defaults from measured quality: " + ", ".join(f"{names[k]} {c}" for k, c in chosen.items()))
         return
     from obman_gen.render.cycles import Renderer  # this process is a render worker from here on
 

@@ -24,6 +24,8 @@ from typing import Any
 
 from obman_gen.errors import RecipeError
 
+# Blender's view transforms (bpy 5.0.1, sRGB display) a physically lit sample may be developed with.
+VIEW_TRANSFORMS = ("AgX", "Filmic", "Khronos PBR Neutral", "Standard")
 CATEGORIES = ("bottle", "bowl", "can", "jar", "knife", "cellphone", "camera", "remote", "mug")
 # The shipped recipes, package data (a real folder: recipes name files relative to themselves).
 RECIPES_DIR = Path(str(importlib.resources.files("obman_gen") / "recipes"))
@@ -168,6 +170,16 @@ class LightingConfig:
                                          "black); 0 = ObMan's draws as they are.", lo=0.0, hi=0.6)
     lights_min: int = key(1, "Fewest area lights (physical mode).", lo=0)
     lights_max: int = key(3, "Most area lights (physical mode).", lo=0)
+    view_transform: str = key("AgX", "Physical mode: Blender's view transform from the linear render to the image "
+                                     "(AgX, Filmic: soft highlights; Standard: clipped, as SH mode always is).",
+                              choices=VIEW_TRANSFORMS)
+    exposure_grey: float = key(0.46, "Physical mode's exposure: incident-light metering on the grasping hand "
+                                     "(its summed luminance over its summed diffuse albedo in the render), so that "
+                                     "an 18% grey card lit like the hand shows this sRGB value (0.46 = 118/255, "
+                                     "mid grey); the skin then shows its own lightness. 0 = no exposure control.",
+                               lo=0.0, hi=0.95)
+    exposure_ev: float = key(0.5, "Physical mode: the exposure compensation is drawn per sample uniform in "
+                                  "[-x, x] stops.", lo=0.0, hi=4.0)
 
 
 @dataclass(frozen=True)

@@ -1,14 +1,80 @@
-"""Background compositing of the renderer's linear output (numpy only)."""
+"""Background compositing of the renderer's linear output, exposure and view transforms (numpy only)."""
 from __future__ import annotations
 
+from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
 from PIL import Image
+from scipy.ndimage import map_coordinates
 
-from obman_gen.ir.scene import is_colour
+from obman_gen.ir.scene import GREY_CARD, Exposure, is_colour
 from textures.colour import linear_to_srgb, srgb_to_linear
+
+# A view transform is tabulated on a cube of scene-linear values spaced evenly in log2 (OCIO's own shaper for
+# AgX and Filmic is a log2 one); the range spans AgX's and Filmic's (-12.5 to +6.5 stops around 0.18) and more.
+VIEW_STOPS = (-14.0, 10.0)
+VIEW_SIZE = 65
+LUMA = np.array([0.2126, 0.7152, 0.0722], dtype=np.float32)  # Rec.709, the luma of Blender's config
+
+
+def view_grid() -> np.ndarray:
+    """The scene-linear values (VIEW_SIZE,) a view-transform table is sampled at along each channel."""
+    return GREY_CARD * 2.0 ** np.linspace(*VIEW_STOPS, VIEW_SIZE)
+
+
+@dataclass(frozen=True, eq=False)
+class ViewTable:
+    """A view transform: `table` (S, S, S, 3) holds the display-encoded sRGB (0-1) of the scene-linear
+    colours view_grid()[r], [g], [b]; in between it is interpolated trilinearly in log2."""
+    name: str
+    table: np.ndarray
+
+    def __call__(self, rgb: np.ndarray) -> np.ndarray:
+        """Scene-linear RGB (..., 3) -> display-encoded sRGB (..., 3)."""
+        rgb = np.asarray(rgb, dtype=np.float64)
+        lo, hi = VIEW_STOPS
+        u = (np.log2(np.maximum(rgb, 1e-12) / GREY_CARD) - lo) / (hi - lo) * (VIEW_SIZE - 1)
+        coords = np.clip(u, 0, VIEW_SIZE - 1).reshape(-1, 3).T
+        out = [map_coordinates(self.table[..., c], coords, order=1, mode="nearest") for c in range(3)]
+        return np.clip(np.stack(out, -1), 0.0, 1.0).reshape(rgb.shape)
+
+    def grey_input(self, display: float) -> float:
+        """The scene-linear grey that comes out at display value `display` (the inverse on the grey axis)."""
+        greys = GREY_CARD * 2.0 ** np.linspace(*VIEW_STOPS, 4097)
+        out = self(np.repeat(greys[:, None], 3, 1)).mean(1)
+        return float(np.interp(display, np.maximum.accumulate(out), greys))
+
+
+def metered_scale(rgba: np.ndarray, albedo: np.ndarray, segm: np.ndarray, exposure: Exposure,
+                  view: ViewTable | None) -> float:
+    """The factor Exposure's rule scales the linear render by: `rgba` (H, W, 4) premultiplied and `albedo`
+    (H, W, 3) (the Diffuse Color pass) of the full pass, `segm` its labels; `view` None is 'Standard'."""
+    if exposure.grey == 0.0:
+        return 1.0
+    metered = np.isin(segm, exposure.labels) if exposure.labels else np.zeros(segm.shape, bool)
+    if not metered.any():
+        metered = rgba[..., 3] > 0
+    light = float((rgba[..., :3][metered].astype(np.float64) @ LUMA).sum())
+    reflect = float((albedo[metered].astype(np.float64) @ LUMA).sum())
+    if light <= 0.0 or reflect <= 0.0:
+        return 1.0
+    key = view.grey_input(exposure.grey) if view is not None else float(srgb_to_linear(exposure.grey))
+    return key * 2.0 ** exposure.ev / (GREY_CARD * light / reflect)
+
+
+def develop(rgba_linear: np.ndarray, background: np.ndarray, scale: float, view: ViewTable | None) -> np.ndarray:
+    """Premultiplied linear RGBA times `scale`, through `view` (None: 'Standard', the clip of :func:`composite`),
+    over an sRGB uint8 background: the surface's own colour is transformed and blended in display-linear
+    light by its coverage, so that a background pixel (alpha 0) keeps its value."""
+    if view is None:
+        return composite(np.concatenate([rgba_linear[..., :3] * scale, rgba_linear[..., 3:]], -1), background)
+    alpha = np.clip(rgba_linear[..., 3:4], 0.0, 1.0)
+    colour = rgba_linear[..., :3] * scale / np.maximum(alpha, 1e-6)
+    shown = srgb_to_linear(view(colour).astype(np.float32))
+    out = alpha * shown + (1.0 - alpha) * srgb_to_linear(background.astype(np.float32) / 255.0)
+    return np.round(linear_to_srgb(out) * 255.0).astype(np.uint8)
 
 
 @lru_cache(maxsize=8)

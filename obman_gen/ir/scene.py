@@ -9,8 +9,11 @@ from pathlib import Path
 
 import numpy as np
 
+from obman_gen.recipe import VIEW_TRANSFORMS
+
 ROLES = ("body", "hand", "object")
 LIGHT_KINDS = ("AREA", "SUN")
+GREY_CARD = 0.18  # the albedo incident-light metering exposes for
 
 # A texture or background: an image file, an (H, W, 3) uint8 array, or an RGB colour in [0, 1] (sRGB).
 Image = str | Path | np.ndarray | tuple
@@ -111,9 +114,32 @@ class PhysicalLighting:
     lights: tuple = ()
 
 
+@dataclass(frozen=True)
+class Exposure:
+    """How the linear render becomes the image (physical lighting): incident-light metering, then a view
+    transform. The meter reads the light falling on the pixels whose full-pass label is in `labels` (every
+    foreground pixel if none is): their summed luminance over their summed diffuse albedo (Cycles'
+    Diffuse Color pass), the shading an albedo-1 Lambertian surface there would show. The render is scaled
+    so that an 18% grey card lit like that comes out at display value `grey` (sRGB, 0-1) through
+    `view_transform`, times 2**`ev`: a light or dark skin stays light or dark, however bright the lights.
+    `grey` 0 leaves the render's scale as it is (no metering)."""
+    view_transform: str = "AgX"
+    grey: float = 0.46
+    ev: float = 0.0
+    labels: tuple = ()
+
+    def __post_init__(self):
+        if self.view_transform not in VIEW_TRANSFORMS:
+            raise ValueError(f"view transform {self.view_transform!r} is not one of {VIEW_TRANSFORMS}")
+        if not 0.0 <= self.grey < 1.0:
+            raise ValueError(f"Exposure.grey must lie in [0, 1), got {self.grey}")
+        object.__setattr__(self, "labels", tuple(int(v) for v in self.labels))
+
+
 @dataclass(frozen=True, eq=False)
 class RenderScene:
-    """One sample to render: meshes, a pinhole camera (pixels), lighting, background, the cycles seed."""
+    """One sample to render: meshes, a pinhole camera (pixels), lighting, background, the cycles seed, and
+    the exposure (None: the linear render as it is, encoded to sRGB with a clip, Blender's 'Standard')."""
     meshes: tuple
     width: int
     height: int
@@ -123,6 +149,7 @@ class RenderScene:
     lighting: ShLighting | PhysicalLighting
     background: Image
     seed: int
+    exposure: Exposure | None = None
 
     def __post_init__(self):
         names = [m.name for m in self.meshes]

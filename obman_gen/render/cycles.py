@@ -32,7 +32,15 @@ import numpy as np
 import OpenEXR
 
 from obman_gen.format import PASSES
-from obman_gen.ir.colour import background_pixels, composite, composite_layers
+from obman_gen.ir.colour import (
+    ViewTable,
+    background_pixels,
+    composite,
+    composite_layers,
+    develop,
+    metered_scale,
+    view_grid,
+)
 from obman_gen.ir.lighting import MONOMIALS, sh_monomial_weights
 from obman_gen.ir.scene import PassImages, PhysicalLighting, RenderResult, RenderScene, RenderSettings, is_colour
 from textures.colour import srgb_to_linear
@@ -45,6 +53,9 @@ LABEL_LAYERS = ("hand", "obj")
 MAX_CACHED_IMAGES = 16
 DENOISING_QUALITY = "BALANCED"
 BACKGROUND_DEPTH = 1e9  # Cycles writes 1e10 where the camera ray escapes
+# Skin's subsurface scattering in physical lighting (body and hand meshes): Principled BSDF's radius per
+# channel times the scale, in scene units (m): a 1 mm mean free path in red, as in human skin.
+SKIN_SUBSURFACE = {"Subsurface Weight": 1.0, "Subsurface Radius": (1.0, 0.2, 0.1), "Subsurface Scale": 0.001}
 
 
 def _new_tmp_dir() -> str:
@@ -75,6 +86,7 @@ class Renderer:
         self._slots: dict[tuple[str, int], bpy.types.Object] = {}
         self._faces: dict[tuple[str, int], np.ndarray] = {}
         self._images: OrderedDict[str, bpy.types.Image] = OrderedDict()
+        self._views: dict[str, ViewTable] = {}
         self._lights: list[bpy.types.Object] = []
         bpy.ops.wm.read_factory_settings(use_empty=True)
         self._colour = bpy.data.scenes[0]
@@ -109,8 +121,6 @@ class Renderer:
         scene.render.use_sequencer = False
         scene.cycles.samples = samples
         scene.cycles.use_animated_seed = False
-        scene.view_settings.view_transform = "Standard"
-        scene.view_settings.look = "None"
         img = scene.render.image_settings
         img.media_type = "MULTI_LAYER_IMAGE"
         img.file_format = "OPEN_EXR_MULTILAYER"
@@ -129,6 +139,7 @@ class Renderer:
     def _setup_colour_scene(self):
         scene = self._colour
         self._common_scene_settings(scene, self.settings.samples, PASSES)
+        scene.view_layers["full"].use_pass_diffuse_color = True  # the exposure meter's albedo
         self._bounce_defaults = {name: getattr(scene.cycles, f"{name}_bounces")
                                  for name in ("diffuse", "glossy", "transmission", "volume")}
         self.configure(self.settings)
@@ -287,6 +298,9 @@ class Renderer:
         bsdf = nodes.new("ShaderNodeBsdfPrincipled")
         bsdf.name = "BSDF"
         bsdf.inputs["Roughness"].default_value = 0.6
+        bsdf.subsurface_method = "RANDOM_WALK"
+        bsdf.inputs["Subsurface Radius"].default_value = SKIN_SUBSURFACE["Subsurface Radius"]
+        bsdf.inputs["Subsurface Scale"].default_value = SKIN_SUBSURFACE["Subsurface Scale"]
         links.new(sh.outputs["Normal"], bsdf.inputs["Normal"])
         output = nodes.new("ShaderNodeOutputMaterial")
         output.name = "Output"
@@ -319,8 +333,12 @@ class Renderer:
             bpy.data.images.remove(self._images.popitem(last=False)[1])
         return image
 
-    def _set_material_inputs(self, mat, texture, physical: bool):
+    def _set_material_inputs(self, mat, texture, physical: bool, skin: bool):
+        """The texture and the shading of the lighting mode; `skin` (body and hand) scatters under the
+        surface in physical lighting."""
         nodes, links = mat.node_tree.nodes, mat.node_tree.links
+        weight = SKIN_SUBSURFACE["Subsurface Weight"] if physical and skin else 0.0
+        nodes["BSDF"].inputs["Subsurface Weight"].default_value = weight
         source = nodes["Colour"] if is_colour(texture) else nodes["Texture"]
         if is_colour(texture):
             nodes["Colour"].outputs[0].default_value = (*map(float, srgb_to_linear(texture)), 1.0)
@@ -428,7 +446,7 @@ class Renderer:
         for mesh_spec in scene.meshes:
             key = (mesh_spec.role, sum(k[0] == mesh_spec.role for k in used))
             obj = self._update_mesh(key, mesh_spec)
-            self._set_material_inputs(obj.data.materials[0], mesh_spec.texture, physical)
+            self._set_material_inputs(obj.data.materials[0], mesh_spec.texture, physical, mesh_spec.role != "object")
             used.add(key)
         for key, obj in self._slots.items():
             if key not in used:
@@ -467,8 +485,15 @@ class Renderer:
                 for name in PASSES if self._colour.view_layers[name].use}
         if "full" not in rgba:
             rgba["full"] = composite_layers(rgba["hand"], rgba["obj"], hand_depth, obj_depth)
-        passes = {name: PassImages(rgb=composite(rgba[name], background), depth=labels[name][0], segm=labels[name][1])
-                  for name in PASSES}
+        if scene.exposure is None:
+            rgb = {name: composite(rgba[name], background) for name in PASSES}
+        else:
+            view = None if scene.exposure.view_transform == "Standard" else self._view(scene.exposure.view_transform)
+            albedo = np.stack([colour.get(f"full.Diffuse Color.{c}", np.zeros(rgba["full"].shape[:2], np.float32))
+                               for c in "RGB"], axis=-1)
+            scale = metered_scale(rgba["full"], albedo, labels["full"][1], scene.exposure, view)
+            rgb = {name: develop(rgba[name], background, scale, view) for name in PASSES}
+        passes = {name: PassImages(rgb=rgb[name], depth=labels[name][0], segm=labels[name][1]) for name in PASSES}
         timings["read_back"] = time.perf_counter() - t
         timings["total"] = time.perf_counter() - t0
         return RenderResult(passes=passes, timings=timings)
@@ -514,6 +539,36 @@ class Renderer:
             for layer in layers:
                 layer.use = used[layer.name]
         return np.stack([colour[next(k for k in colour if k.endswith(f"Combined.{c}"))] for c in "RGB"], axis=-1)
+
+    def _view(self, name: str) -> ViewTable:
+        """Blender's view transform `name` (sRGB display, no look, exposure 0) as a table: the cube of
+        view_grid() colours saved through it as a 16-bit PNG by Blender's colour management, read back."""
+        if name not in self._views:
+            grid = view_grid()
+            size = len(grid)
+            cube = np.stack(np.meshgrid(grid, grid, grid, indexing="ij"), -1).reshape(size * size, size, 3)
+            scene = bpy.data.scenes.new("view")
+            scene.view_settings.view_transform, scene.view_settings.look = name, "None"
+            scene.view_settings.exposure, scene.view_settings.gamma = 0.0, 1.0
+            settings = scene.render.image_settings
+            settings.file_format, settings.color_mode, settings.color_depth = "PNG", "RGB", "16"
+            image = bpy.data.images.new("view", size, size * size, alpha=False, float_buffer=True)
+            image.colorspace_settings.name = "Linear Rec.709"
+            rgba = np.ones((size * size, size, 4), np.float32)
+            rgba[..., :3] = cube
+            image.pixels.foreach_set(rgba.ravel())  # rows bottom-up: row k is cube row k
+            path = os.path.join(self._tmp, "view.png")
+            image.save_render(path, scene=scene)
+            saved = bpy.data.images.load(path)
+            saved.colorspace_settings.name = "Non-Color"
+            out = np.empty(size * size * size * 4, np.float32)
+            saved.pixels.foreach_get(out)
+            bpy.data.images.remove(saved)
+            bpy.data.images.remove(image)
+            bpy.data.scenes.remove(scene)
+            os.remove(path)
+            self._views[name] = ViewTable(name, out.reshape(size, size, size, 4)[..., :3].copy())
+        return self._views[name]
 
     def close(self):
         shutil.rmtree(self._tmp, ignore_errors=True)

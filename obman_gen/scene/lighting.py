@@ -34,10 +34,11 @@ def sample_sh_coeffs(rng: np.random.Generator, min_irradiance: float = 0.0) -> n
 
 
 def sample_lighting(rng: np.random.Generator, mode: str, lights_min: int, lights_max: int,
-                    target: np.ndarray, sh_min_irradiance: float = 0.0) -> LightingSpec:
+                    target: np.ndarray, sh_min_irradiance: float = 0.0, exposure_ev: float = 0.0) -> LightingSpec:
     """Lighting of one sample. In SH mode the coefficients keep every normal's irradiance at least
     ``sh_min_irradiance``; in physical mode (which uses sh0 alone, for the environment) they are
-    ObMan's, and area lights sit on the camera's side of ``target``."""
+    ObMan's, area lights sit on the camera's side of ``target``, and the exposure compensation is drawn
+    uniform in [-exposure_ev, exposure_ev] (EV)."""
     sh = sample_sh_coeffs(rng, sh_min_irradiance if mode == "sh" else 0.0)
     lights = []
     if mode == "physical":
@@ -51,4 +52,5 @@ def sample_lighting(rng: np.random.Generator, mode: str, lights_min: int, lights
             lights.append(Light(kind="AREA", vector=pos.tolist(), target=list(map(float, target)),
                                 size=float(rng.uniform(0.3, 1.2)), energy=float(rng.uniform(40.0, 200.0)),
                                 colour=(tint / tint.max()).tolist()))
-    return LightingSpec(mode=mode, sh_coeffs=sh.tolist(), lights=lights)
+    ev = float(rng.uniform(-exposure_ev, exposure_ev)) if mode == "physical" else 0.0
+    return LightingSpec(mode=mode, sh_coeffs=sh.tolist(), lights=lights, exposure_ev=ev)

@@ -27,7 +27,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from obman_gen.errors import ObmanError
-from obman_gen.format import OBJECT_LABEL, SPLITS, grasp_file
+from obman_gen.format import HAND_LABELS, OBJECT_LABEL, SPLITS, grasp_file
 from obman_gen.models.hand import KEYPOINT_NAMES, KEYPOINT_SOURCES, HandModel, load_hand
 from obman_gen.models.kinematics import matrix_to_axis_angle, rigid_alignment
 from obman_gen.objects.catalog import CatalogEntry, load_catalog
@@ -153,7 +153,7 @@ class SceneSampler:
         scale = np.diag([entry.scale] * 3 + [1.0])
         pose_cam, trans_cam = transform_hand_params(self.hand, g_pose, g_trans, None, obj_to_cam)
         lighting = sample_lighting(rng, r.lighting.mode, r.lighting.lights_min, r.lighting.lights_max,
-                                   np.array([0.0, 0.0, -z]), r.lighting.sh_min_irradiance)
+                                   np.array([0.0, 0.0, -z]), r.lighting.sh_min_irradiance, r.lighting.exposure_ev)
         # The built-in skin and garments draw from their own stream, seeded by seven draws of the sample's
         # (as many as the flat tone and two colours once took, so the draws after them are unchanged).
         look = np.random.default_rng(np.frombuffer(rng.random(7).tobytes(), np.uint64))
@@ -245,7 +245,7 @@ class SceneSampler:
         return Posed(hand_verts=hand_verts, hand_joints=joints, keypoints=keypoints, body_verts=body_verts)
 
     def render_scene(self, spec: SceneSpec, posed: Posed):
-        from obman_gen.ir.scene import PhysicalLighting, RenderMesh, RenderScene, ShLighting
+        from obman_gen.ir.scene import Exposure, PhysicalLighting, RenderMesh, RenderScene, ShLighting
         from obman_gen.scene.object_mesh import load_textured_parts
 
         meshes = []
@@ -269,18 +269,21 @@ class SceneSampler:
                 meshes.append(RenderMesh(name=f"object-{spec.object.id}-{k}", role="object",
                                          verts=part.verts @ T[:3, :3].T + T[:3, 3], faces=part.faces, uv=part.uv,
                                          texture=texture, face_labels=np.full(len(part.faces), OBJECT_LABEL, np.uint8)))
-        lit = spec.lighting
+        lit, keys = spec.lighting, self.recipe.lighting
+        exposure = None
         if lit.mode == "sh":
             lighting = ShLighting(coeffs=np.asarray(lit.sh_coeffs))
         else:
             lighting = PhysicalLighting(
                 env_strength=float(np.clip(lit.sh_coeffs[0], 0.2, 1.5)) * 0.6,
                 lights=tuple(lit.lights))
+            exposure = Exposure(view_transform=keys.view_transform, grey=keys.exposure_grey, ev=lit.exposure_ev,
+                                labels=HAND_LABELS[spec.hand.side])
         c = spec.camera
         return RenderScene(meshes=tuple(meshes), width=c.width, height=c.height, focal_px=c.fx, cx=c.cx, cy=c.cy,
                            lighting=lighting,
                            background=background_image(spec.appearance.background, c.width, c.height),
-                           seed=spec.seed % (2**31))
+                           seed=spec.seed % (2**31), exposure=exposure)
 
     # ------------------------------------------------------------------ labels
     def meta(self, spec: SceneSpec, posed: Posed) -> dict:

@@ -73,6 +73,7 @@ class LightingSpec:
     mode: str  # "sh" or "physical"
     sh_coeffs: list[float]  # 9 grey SH coefficients (also drive the environment in physical mode)
     lights: list[Light] = field(default_factory=list)
+    exposure_ev: float = 0.0  # physical mode: the drawn exposure compensation (ir.scene.Exposure.ev)
 
 
 @dataclass(frozen=True)
