@@ -63,7 +63,7 @@ def main():
     r = recipe.render
     renderer = Renderer(RenderSettings(samples=args.samples, adaptive_threshold=r.adaptive_threshold,
                                        denoise=r.denoise, max_bounces=r.max_bounces, threads=args.threads,
-                                       seed=recipe.dataset.seed))
+                                       seed=recipe.dataset.seed, subsurface=r.subsurface))
     print(f"# physical lighting, {args.width}x{args.width}, {args.samples} spp + OIDN, obman recipe train samples; "
           f"load {subprocess.run(['uptime'], capture_output=True, text=True).stdout.strip()}")
     before, after, skipped, start, t = [], [], 0, 0, time.perf_counter()

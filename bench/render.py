@@ -14,8 +14,8 @@ label renders, read-back); SH mode without denoising and its full pass composite
 physical mode with OpenImageDenoise. It ends with the fewest samples reaching the target on every
 pass of every sample (SH 40 dB, physical 35 dB): the lighting modes' defaults in obman_gen/recipe.py.
 Physical samples are developed as the pipeline develops them (metered exposure, AgX), the reference too.
---subsurface on,off repeats the physical table with skin's subsurface scattering switched off in this
-process (render/cycles.py's SKIN_SUBSURFACE weight 0), references included: its cost and its noise.
+--subsurface on,off repeats the physical table with skin's subsurface scattering switched off
+(RenderSettings.subsurface, the recipe's render.subsurface), references included: its cost and its noise.
 
 The scene stands in for a real sample: a ~12k-triangle box body plus a ~20k-triangle textured sphere
 (about Anny's 27k-triangle body plus an object), ObMan's SH lighting (or an area light), a photo
@@ -104,13 +104,11 @@ def quality_table(mode: str, n: int, reference_samples: int, threads: int, width
     recipe = obman_recipe(mode, width)
     r = recipe.render
     sampler = sampler_for(recipe)  # before bpy: the stage workers re-import this script
-    from obman_gen.render import cycles
     from obman_gen.render.cycles import Renderer
 
-    cycles.SKIN_SUBSURFACE["Subsurface Weight"] = 1.0 if subsurface else 0.0
     renderer = Renderer(RenderSettings(samples=reference_samples, adaptive_threshold=0.0, denoise=False,
                                        max_bounces=r.max_bounces, threads=threads, seed=recipe.dataset.seed,
-                                       composite_full=False))
+                                       composite_full=False, subsurface=subsurface))
     kept, start = [], 0
     while len(kept) < n:
         for index, spec, _, scene in real_scenes(sampler, n - len(kept), start=start):
@@ -136,7 +134,8 @@ def quality_table(mode: str, n: int, reference_samples: int, threads: int, width
     chosen = 0
     for count in counts or q["counts"]:
         renderer.configure(RenderSettings(samples=count, adaptive_threshold=r.adaptive_threshold,
-                                          denoise=q["denoise"], max_bounces=r.max_bounces, composite_full=True))
+                                          denoise=q["denoise"], max_bounces=r.max_bounces, composite_full=True,
+                                          subsurface=subsurface))
         lowest, seconds = {p: np.inf for p in PASSES}, []
         for _, scene, reference in kept:
             result = renderer.render(scene)

@@ -236,6 +236,8 @@ class RenderConfig:
                               "emission only and never denoised: the denoiser cost 0.5 s per pass there for "
                               "0.1 dB.")
     max_bounces: int = key(4, "Cycles maximum light bounces.", lo=0)
+    subsurface: bool = key(True, "Physical lighting: the body and hand scatter light under the surface "
+                                 "(Principled BSDF random walk, skin's radius (1.0, 0.2, 0.1) mm).")
     threads: int = key(0, "Render threads per worker (0 = all cores).", lo=0)
     recycle_every: int = key(200, "Restart a worker's Blender after this many samples (0 = never).", lo=0)
 

@@ -100,7 +100,7 @@ def test_meter_ignores_albedo_and_light_level():
 
 
 CHILD = r"""
-import json, sys
+import dataclasses, json, sys
 import numpy as np
 sys.path[:0] = [sys.argv[1], sys.argv[1] + "/tests"]
 import bpy
@@ -111,7 +111,8 @@ from obman_gen.render.cycles import Renderer
 renderer = Renderer(RenderSettings(samples=1, threads=1))
 out = {}
 light = PhysicalLighting(0.5, (Light("AREA", (0.1, 0.3, -0.1), 0.2, 8.0),))
-for mode, lighting in (("sh", None), ("physical", light)):
+for mode, lighting, subsurface in (("sh", None, True), ("physical", light, True), ("physical_off", light, False)):
+    renderer.configure(dataclasses.replace(renderer.settings, subsurface=subsurface))
     renderer._update(demo_scene(16, 16, lighting=lighting))
     out[mode] = {key[0]: [obj.data.materials[0].node_tree.nodes["BSDF"].inputs["Subsurface Weight"].default_value,
                           obj.data.materials[0].node_tree.nodes["Output"].inputs["Surface"].links[0].from_node.name]
@@ -145,5 +146,6 @@ def test_subsurface_in_physical_lighting_only_and_agx_table(tmp_path):
     out = json.loads(line[len("RESULT"):])
     assert out["sh"] == {"body": [0.0, "Emission"], "object": [0.0, "Emission"]}
     assert out["physical"] == {"body": [1.0, "BSDF"], "object": [0.0, "BSDF"]}
+    assert out["physical_off"] == {"body": [0.0, "BSDF"], "object": [0.0, "BSDF"]}  # render.subsurface = false
     mean, p99 = out["agx_levels"]
     assert mean < 0.5 and p99 < 2.0

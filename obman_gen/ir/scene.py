@@ -169,7 +169,8 @@ class RenderSettings:
     """Cycles settings shared by all samples of a worker (the recipe's [render]); threads 0 = all cores.
     The cycles seed of a sample combines `seed` with RenderScene.seed. With `composite_full`, a scene in
     SH lighting renders its object-hidden and object-alone colour passes only and composites the full
-    image from them (ir.colour.composite_layers); False renders it (physical lighting always does)."""
+    image from them (ir.colour.composite_layers); False renders it (physical lighting always does).
+    `subsurface`: in physical lighting the body and hand scatter under the surface (skin)."""
     samples: int = 64
     adaptive_threshold: float = 0.01
     denoise: bool = True
@@ -177,6 +178,7 @@ class RenderSettings:
     threads: int = 2
     seed: int = 0
     composite_full: bool = True
+    subsurface: bool = True
 
 
 @dataclass(frozen=True, eq=False)

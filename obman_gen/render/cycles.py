@@ -150,12 +150,12 @@ class Renderer:
         scene.world = world
 
     def configure(self, settings: RenderSettings) -> None:
-        """Apply samples, adaptive threshold, denoising, bounces and composite_full of `settings` to the
-        colour scene (threads and seed are kept): lets a benchmark compare settings on one warm Blender scene."""
+        """Apply samples, adaptive threshold, denoising, bounces, composite_full and subsurface of `settings` to
+        the colour scene (threads and seed are kept): lets a benchmark compare settings on one warm Blender scene."""
         s, scene = settings, self._colour
         self.settings = dataclasses.replace(self.settings, samples=s.samples, adaptive_threshold=s.adaptive_threshold,
                                             denoise=s.denoise, max_bounces=s.max_bounces,
-                                            composite_full=s.composite_full)
+                                            composite_full=s.composite_full, subsurface=s.subsurface)
         scene.cycles.samples = s.samples
         scene.cycles.use_adaptive_sampling = s.adaptive_threshold > 0
         if s.adaptive_threshold > 0:
@@ -335,9 +335,9 @@ class Renderer:
 
     def _set_material_inputs(self, mat, texture, physical: bool, skin: bool):
         """The texture and the shading of the lighting mode; `skin` (body and hand) scatters under the
-        surface in physical lighting."""
+        surface in physical lighting with settings.subsurface."""
         nodes, links = mat.node_tree.nodes, mat.node_tree.links
-        weight = SKIN_SUBSURFACE["Subsurface Weight"] if physical and skin else 0.0
+        weight = SKIN_SUBSURFACE["Subsurface Weight"] if physical and skin and self.settings.subsurface else 0.0
         nodes["BSDF"].inputs["Subsurface Weight"].default_value = weight
         source = nodes["Colour"] if is_colour(texture) else nodes["Texture"]
         if is_colour(texture):

@@ -42,7 +42,7 @@ class WorkerContext:
             samples, denoise = self.recipe.colour_quality()
             settings = RenderSettings(samples=samples, adaptive_threshold=r.adaptive_threshold,
                                       denoise=denoise, max_bounces=r.max_bounces,
-                                      threads=r.threads, seed=self.recipe.dataset.seed)
+                                      threads=r.threads, seed=self.recipe.dataset.seed, subsurface=r.subsurface)
             self._renderer = RenderProcess(settings)
             self._rendered = 0
         return self._renderer
