@@ -41,6 +41,8 @@ STAGES = (
           "s per object (grasp search)"),
     Stage("scene", "scene.py", r"^(body=|baseline:)", "ms per sample (scene sampling)"),
     Stage("render", "render.py", r"^seconds per sample:", "s per sample, ratio to three bare Cycles renders"),
+    Stage("exposure", "exposure.py", r"^(before|after) \(", "physical lighting: the hand's brightness, hand pixels "
+          "clipped white or crushed black, before and after exposure control"),
     Stage("rooms", "rooms.py", r"^\d+x\d+, \d+ spp", "s per rendered-room background, the 1000-room pool"),
     Stage("e2e", "e2e.py", r"^(seconds per sample end to end|workers=\d|scaling ratio)",
           "s per sample by stage against the bare floor; samples per hour, workers 1 and 2"),
