@@ -1,37 +1,62 @@
-"""Grasp search benchmark: candidates evaluated per second, seconds per object, grasp statistics.
+"""Grasp search benchmark: seconds per object, grasp statistics, stability, against an older revision.
 
-    python bench/grasp.py                       # built-in Anny hand, 2 procedural models per category
+    python bench/grasp.py                         # built-in Anny hand, 3 procedural models per category
+    python bench/grasp.py --physics --against ca226dd   # + stability targets, + cost of that revision
     python bench/grasp.py --catalog out/objects/catalog.jsonl --per-class 0
-    python bench/grasp.py --physics --squeeze-mm 0  # + PyBullet displacement, no closing squeeze
+    python bench/grasp.py --max-displacement-mm 0 --squeeze-mm 0   # no stability check, no squeeze
 
-Without a catalog it builds its own small set: procedural models of the nine ObMan categories at
-the recipe's default scale (bounding-box diagonal 0.2 m), watertighted on a coarse grid (offset
-1.5 mm; enough for grasping), cached under --work. Timings are this process's CPU time (one core),
-which stays meaningful on a busy machine; wall time is printed too. Prints figures, asserts nothing.
+The budget is the recipe's defaults (GraspConfig), options override it. Without a catalog it builds
+its own small set: procedural models of the nine ObMan categories at the recipe's default scale
+(bounding-box diagonal 0.2 m), watertighted on a coarse grid (offset 1.5 mm; enough for grasping),
+cached under --work. Timings are this process's CPU time (one core), which stays meaningful on a
+busy machine; wall time is printed too. Prints figures, asserts nothing.
 
-``--physics`` simulates every kept grasp with the dataset statistics' PyBullet check
-(:func:`obman_gen.grasps.physics.simulate_displacement`: the skinned hand a static concave mesh, the
-object its V-HACD hulls, friction mu) under gravity along each of the object frame's six axis
-directions, and prints the share of simulations where the object dropped and the displacements.
+``--physics`` simulates every kept grasp again, under gravity directions drawn at random (uniform on
+the sphere, seeded, not the search's six axis directions: in a dataset "down the image" is random
+relative to the hand): the published protocol (Hasson et al. 2019) along EVAL_DIRECTIONS of them and
+the strict test (recipe mu, 1 s; about 3 CPU s each) along the first ``--strict-directions``; then the
+issue's targets beside the figures. ``--against REV`` runs the grasp stage of git revision REV (a
+detached ``git worktree`` in a temporary folder, its own recipe defaults) on the same objects in a
+subprocess, and prints its CPU time per object and the ratio.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
+import subprocess
+import sys
+import tempfile
+from dataclasses import replace
 from pathlib import Path
-from types import SimpleNamespace
 
 import numpy as np
 import trimesh
 
-from grasping import SearchParams
 from obman_gen.format import grasp_file
 from obman_gen.grasps.search import build_grasps, summary_line
 from obman_gen.objects.catalog import CatalogEntry, load_catalog
+from obman_gen.recipe import GraspConfig
 
 CATEGORIES = ("bottle", "bowl", "can", "jar", "knife", "cellphone", "camera", "remote", "mug")
+EVAL_DIRECTIONS = 16  # random gravity directions per kept grasp for the published protocol
+OLD_STAGE = """
+import json, sys
+from dataclasses import fields
+from obman_gen.grasps.search import build_grasps
+from obman_gen.models.hand import load_hand
+from obman_gen.objects.catalog import CatalogEntry
+from obman_gen.recipe import GraspConfig
+job = json.loads(sys.stdin.read())
+names = {f.name for f in fields(CatalogEntry)}
+entries = [CatalogEntry(**{k: v for k, v in e.items() if k in names}) for e in job["entries"]]
+summary = build_grasps(entries, load_hand("anny", "right"), GraspConfig(), job["seed"], job["out"], progress=False,
+                       catalog_dir=job["catalog_dir"])
+fields = ("object_id", "kept", "cpu_seconds", "seconds", "cached")
+print(json.dumps([{k: r[k] for k in fields} for r in summary["rows"]]))
+"""
 
 
 def procedural_catalog(work: Path, per_class: int, seed: int, scale: float) -> list[CatalogEntry]:
@@ -69,17 +94,37 @@ def hand_model(kind: str):
     raise SystemExit(f"unknown hand {kind!r}")
 
 
+def run_revision(rev: str, entries: list[CatalogEntry], seed: int, out: Path, catalog_dir: Path | None) -> list[dict]:
+    """The grasp stage of git revision ``rev`` on ``entries`` (its recipe defaults), in a subprocess: its rows."""
+    from dataclasses import asdict
+
+    repo = Path(__file__).resolve().parent.parent
+    with tempfile.TemporaryDirectory() as tmp:
+        tree = Path(tmp) / "tree"
+        subprocess.run(["git", "-C", str(repo), "worktree", "add", "--detach", "--quiet", str(tree), rev], check=True)
+        try:
+            job = {"entries": [asdict(e) for e in entries], "seed": seed, "out": str(out),
+                   "catalog_dir": str(catalog_dir) if catalog_dir else None}
+            done = subprocess.run([sys.executable, "-c", OLD_STAGE], input=json.dumps(job), capture_output=True,
+                                  text=True, check=True, cwd=tree, env={**os.environ, "PYTHONPATH": str(tree)})
+        finally:
+            subprocess.run(["git", "-C", str(repo), "worktree", "remove", "--force", str(tree)], check=True)
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--catalog", type=Path, help="catalog.jsonl of processed objects")
-    ap.add_argument("--per-class", type=int, default=2, help="objects per category (0 = all of the catalog)")
-    ap.add_argument("--candidates", type=int, default=64)
-    ap.add_argument("--anneal-steps", type=int, default=60)
+    ap.add_argument("--per-class", type=int, default=3, help="objects per category (0 = all of the catalog)")
+    ap.add_argument("--candidates", type=int, help="grasp.candidates (default: the recipe's)")
+    ap.add_argument("--anneal-steps", type=int, help="grasp.anneal_steps (default: the recipe's)")
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--squeeze-mm", type=float, default=None, help="closing squeeze depth (default: the library's)")
-    ap.add_argument("--physics", action="store_true", help="simulate the kept grasps in PyBullet")
-    ap.add_argument("--max-displacement-mm", type=float, default=0.0,
-                    help="grasp.max_displacement_mm: the search keeps only grasps that hold (0: no simulation)")
+    ap.add_argument("--squeeze-mm", type=float, help="grasp.squeeze_mm (default: the recipe's)")
+    ap.add_argument("--max-displacement-mm", type=float, help="grasp.max_displacement_mm (default: the recipe's; "
+                                                                "0: no stability check)")
+    ap.add_argument("--physics", action="store_true", help="simulate the kept grasps again, print the targets")
+    ap.add_argument("--strict-directions", type=int, default=3, help="strict-test directions per kept grasp")
+    ap.add_argument("--against", metavar="REV", help="also run the grasp stage of this git revision")
     ap.add_argument("--work", type=Path, default=Path("out/bench_grasp"))
     args = ap.parse_args()
 
@@ -94,14 +139,11 @@ def main() -> None:
     else:
         entries = procedural_catalog(args.work, args.per_class, args.seed, 0.2)
         catalog_dir = None
-    cfg = SimpleNamespace(keep=2, mu=0.4, contact_mm=0.2, merge_mm=3.0, max_penetration_mm=2.0,
-                          max_distal_flex_deg=94.0, palm_gamma=3.0, candidates=args.candidates,
-                          anneal_steps=args.anneal_steps, side="right", max_displacement_mm=args.max_displacement_mm)
-    if args.squeeze_mm is not None:
-        cfg.squeeze_mm = args.squeeze_mm
-    squeeze = SearchParams.from_config(cfg).squeeze_mm
-    out = args.work / f"grasps_c{args.candidates}_a{args.anneal_steps}_s{args.seed}_sq{squeeze:g}" \
-        f"_d{args.max_displacement_mm:g}"
+    overrides = {"candidates": args.candidates, "anneal_steps": args.anneal_steps, "squeeze_mm": args.squeeze_mm,
+                 "max_displacement_mm": args.max_displacement_mm}
+    cfg = replace(GraspConfig(), **{k: v for k, v in overrides.items() if v is not None})
+    tag = "_".join(f"{k[0]}{getattr(cfg, k):g}" for k in overrides)
+    out = args.work / f"grasps_{tag}_s{args.seed}"
     model = hand_model("anny")
     summary = build_grasps(entries, model, cfg, args.seed, out, progress=False, catalog_dir=catalog_dir)
     rows = summary["rows"]
@@ -111,23 +153,16 @@ def main() -> None:
         kept = r["kept_grasps"]
         print(f"{category[r['object_id']]:>10} {r['object_id'][:8]} kept {r['kept']} fc {r['force_closure_kept']} "
               f"N_p {[g['N_p'] for g in kept]} palm {[int(g['palm_contact']) for g in kept]} "
-              f"pen_mm {[round(g['max_penetration_mm'], 2) for g in kept]} "
-              f"cpu {r['cpu_seconds']:.1f}s wall {r['seconds']:.1f}s")
+              f"pen_mm {[round(g['max_penetration_mm'], 2) for g in kept]} refused {len(r['physics_refused'])} "
+              f"cpu {r['cpu_seconds']:.1f}s (physics {r['physics_cpu_seconds']:.1f}s) wall {r['seconds']:.1f}s")
     kept = [g for r in rows for g in r["kept_grasps"]]
-    ok = sum(r["force_closure_kept"] >= 2 for r in rows)
-    print(f"budget: {args.candidates} candidates + annealing {args.anneal_steps} steps "
-          f"on the best 2 x keep candidates; squeeze {squeeze:g} mm")
-    print(f"objects with 2 force-closure grasps: {ok}/{len(rows)} ({100 * ok / max(1, len(rows)):.0f}%), "
-          f"failed {summary['failed']} {summary['errors'] or ''}")
+    print(f"budget: {cfg.candidates} candidates + annealing {cfg.anneal_steps} steps on the best 2 x keep "
+          f"candidates; squeeze {cfg.squeeze_mm:g} mm; max_displacement_mm {cfg.max_displacement_mm:g}")
     print(summary_line(summary, cfg.keep))
     refused = [g for r in rows for g in r.get("physics_refused", [])]
-    if args.max_displacement_mm > 0:
-        print(f"physics: {len(refused)} grasps refused (replaced by the next candidate), "
+    if cfg.max_displacement_mm > 0:
+        print(f"stability check: {len(refused)} grasps refused (replaced by the next candidate), "
               f"{sum(r.get('physics_cpu_seconds', 0.0) for r in fresh):.1f} CPU s simulating")
-        for g in refused:
-            d = g.get("displacement_mm", {})
-            print(f"  refused: N_p {g['N_p']} squeezed {int(g['squeezed'])} published max "
-                  f"{max(d.get('published', [0])):.1f} mm strict {[round(x) for x in d.get('strict', [])]}")
     if kept:
         pen = [g["max_penetration_mm"] for g in kept]
         print(f"kept grasps: {len(kept)}, penetration max {max(pen):.2f} mm median {statistics.median(pen):.2f} mm, "
@@ -138,22 +173,37 @@ def main() -> None:
     if fresh:
         evals = sum(r["evaluated"] for r in fresh)
         cpu = sum(r["cpu_seconds"] for r in fresh)
-        print(f"candidates evaluated per CPU second: {evals / cpu:.1f}; median CPU seconds per object (top 2): "
-              f"{statistics.median(r['cpu_seconds'] for r in fresh):.1f} "
+        print(f"candidates evaluated per CPU second: {evals / cpu:.1f}; median CPU seconds per object: "
+              f"{statistics.median(r['cpu_seconds'] for r in fresh):.2f} "
               f"(wall {statistics.median(r['seconds'] for r in fresh):.1f}); squeeze "
-              f"{100 * sum(r.get('squeeze_cpu_seconds', 0.0) for r in fresh) / cpu:.1f}% of the CPU time")
+              f"{100 * sum(r.get('squeeze_cpu_seconds', 0.0) for r in fresh) / cpu:.1f}%, physics "
+              f"{100 * sum(r.get('physics_cpu_seconds', 0.0) for r in fresh) / cpu:.1f}% of the CPU time")
     else:
         print("all objects cached: delete the output folder to time the search")
+    if args.against:
+        old = run_revision(args.against, entries, args.seed, args.work / f"grasps_rev_{args.against}_s{args.seed}",
+                           catalog_dir)
+        new_cpu = {r["object_id"]: r["cpu_seconds"] for r in rows}
+        if any(r["cached"] for r in old) or not fresh:
+            print(f"against {args.against}: cached results, delete the output folders to time both")
+        ratios = [new_cpu[r["object_id"]] / r["cpu_seconds"] for r in old if r["object_id"] in new_cpu]
+        print(f"against {args.against}: median CPU s per object {statistics.median(r['cpu_seconds'] for r in old):.2f} "
+              f"(objects with {cfg.keep} grasps {sum(r['kept'] >= cfg.keep for r in old)}/{len(old)}); "
+              f"this tree {statistics.median(new_cpu.values()):.2f}; ratio of medians "
+              f"{statistics.median(new_cpu.values()) / statistics.median(r['cpu_seconds'] for r in old):.2f}, "
+              f"median per-object ratio {statistics.median(ratios):.2f}")
     if args.physics:
-        physics(entries, out, model, cfg.mu, catalog_dir)
+        physics(entries, out, model, cfg, catalog_dir, args.strict_directions, summary)
 
 
-def physics(entries: list[CatalogEntry], grasps_dir: Path, model, mu: float, catalog_dir: Path | None) -> None:
-    """Every kept grasp in PyBullet under gravity along the object frame's six axis directions."""
+def physics(entries: list[CatalogEntry], grasps_dir: Path, model, cfg, catalog_dir: Path | None, strict_n: int,
+            summary: dict) -> None:
+    """Every kept grasp simulated again under random gravity directions; the issue's targets."""
     from obman_gen.dataset.geometry import object_geometry
-    from obman_gen.grasps.physics import DROP_M, published_displacement, simulate_displacement
+    from obman_gen.grasps.physics import DROP_M, published_displacements, simulate_displacement
 
-    moved, held_all, dropped_by, published = [], 0, {}, []
+    rng = np.random.default_rng(2019)
+    published, strict, pen = [], [], []
     for e in entries:
         path = Path(e.watertight_path)
         path = path if path.is_absolute() or catalog_dir is None else catalog_dir / path
@@ -163,26 +213,25 @@ def physics(entries: list[CatalogEntry], grasps_dir: Path, model, mu: float, cat
         geom = object_geometry(str(path))
         for g in json.loads(data_path.read_text())["grasps"]:
             verts = model.forward(np.asarray(g["mano_pose"]), trans=np.asarray(g["mano_trans"])).verts
-            these = [simulate_displacement(geom, verts, 9.81 * d, hand_faces=model.faces, friction=mu)[0]
-                     for d in np.vstack([np.eye(3), -np.eye(3)])]
-            moved += these
-            published += [published_displacement(geom, verts, d, hand_faces=model.faces)[0]
-                          for d in np.vstack([np.eye(3), -np.eye(3)])]
-            held_all += max(these) < DROP_M
-            drops = dropped_by.setdefault(e.category or e.class_id, [0, 0])
-            drops[0] += sum(x >= DROP_M for x in these)
-            drops[1] += len(these)
-    if not moved:
+            dirs = rng.normal(size=(EVAL_DIRECTIONS, 3))
+            dirs /= np.linalg.norm(dirs, axis=1, keepdims=True)
+            published += published_displacements(geom, verts, dirs, hand_faces=model.faces)[0]
+            strict += [simulate_displacement(geom, verts, 9.81 * d, hand_faces=model.faces, friction=cfg.mu)[0]
+                       for d in dirs[:strict_n]]
+            pen.append(g["max_penetration_mm"])
+    if not published:
         return
-    m = np.asarray(moved) * 1e3
-    print(f"physics (PyBullet, mu {mu}, 6 gravity directions per grasp, {len(m)} simulations): dropped "
-          f"{100 * np.mean(m >= DROP_M * 1e3):.0f}%, displacement median {np.median(m):.1f} mm mean {m.mean():.1f} mm "
-          f"(drops count {DROP_M * 1e3:.0f}), under 5 mm {100 * np.mean(m < 5):.0f}%; grasps held in all six "
-          f"directions {held_all}/{len(m) // 6}")
-    pub = np.asarray(published) * 1e3
-    print(f"published protocol (35 steps, friction 3, 6 directions, {len(pub)} simulations): mean {pub.mean():.1f} mm "
-          f"median {np.median(pub):.1f} mm, over 20 mm {100 * np.mean(pub > 20):.0f}%")
-    print("dropped per category: " + ", ".join(f"{k} {a}/{n}" for k, (a, n) in dropped_by.items()))
+    pub, st = np.asarray(published) * 1e3, np.asarray(strict) * 1e3
+    rows = summary["rows"]
+    full = sum(r["kept"] >= cfg.keep for r in rows) / max(1, len(rows))
+    print(f"published protocol, {len(pub)} simulations ({EVAL_DIRECTIONS} random directions per kept grasp): "
+          f"mean {pub.mean():.2f} mm (target <= 5), median {np.median(pub):.2f} mm, over 20 mm "
+          f"{100 * np.mean(pub > 20):.1f}% (target <= 5%)")
+    if len(st):
+        print(f"strict test (mu {cfg.mu}, 1 s), {len(st)} simulations: dropped "
+              f"{100 * np.mean(st >= DROP_M * 1e3):.1f}% (target <= 10%), displacement median {np.median(st):.1f} mm")
+    print(f"max penetration {max(pen):.2f} mm (target <= 2); objects with {cfg.keep} grasps {100 * full:.0f}% "
+          f"(target >= 95%)")
 
 
 if __name__ == "__main__":

@@ -52,8 +52,9 @@ class SearchParams:
     max_distal_flex_deg: float = 94.0
     palm_gamma: float = 3.0
     candidates: int = 64
-    anneal_steps: int = 60
+    anneal_steps: int = 30
     refine: int = 0                 # candidates annealed; 0 = 2 * keep
+    rounds: int = 3                 # rounds of ``candidates`` at most, while fewer than ``keep`` grasps are kept
     close_step_deg: float = 4.0     # closing step of a chain's DOF ...
     close_step_mm: float = 4.0      # ... and at most this travel of its farthest point (thin objects)
     anneal_rot_deg: float = 6.0
@@ -278,7 +279,7 @@ class GraspSearch:
                 dq = np.zeros(20)
                 dq[dofs][active:] = step * self.speeds[active:]
                 q_new = np.clip(q + dq, self.lo, self.hi)
-                if np.allclose(q_new, q):
+                if np.all(np.abs(q_new - q) <= 1e-8 + 1e-5 * np.abs(q)):  # np.allclose's test, at a tenth of its cost
                     break
                 place(q_new, moving)
                 hit = first_hit(moving)
@@ -343,7 +344,7 @@ class GraspSearch:
                                   self.obj.com, self.obj.max_radius, self.p.mu)
         eps, vol = wq.epsilon, wq.volume
         G = grasp_score(eps, vol, len(parts), palm, self.p.palm_gamma)
-        pen = self.penetration(T)
+        pen = self.penetration(T) if eps > 0.0 else math.nan  # not measured where nothing else would reject
         flex = float(self.hand.distal_flexion_deg(q).max())
         reason = ""
         if eps <= 0.0:
@@ -408,11 +409,44 @@ class GraspSearch:
     def run(self, seed: int, accept=None) -> SearchResult:
         """Search, refine, squeeze and keep the best ``keep`` grasps. ``accept(grasp) -> bool``, when
         given, is a last check of each grasp about to be kept (e.g. a physics simulation; it may record
-        figures in ``grasp.checks``): a refused grasp is replaced by the next candidate."""
+        figures in ``grasp.checks``): a refused grasp is replaced by the next candidate. The search stops
+        once ``keep`` grasps are kept (chains not yet annealed are not); with fewer, another round of
+        ``candidates`` new candidates is searched, up to ``rounds`` in all."""
         t0, c0 = time.perf_counter(), time.process_time()
         log: list = []
+        kept, squeeze_cpu, accept_cpu, refused = [], 0.0, 0.0, []
+        for r in range(self.p.rounds):
+            if len(kept) == self.p.keep:
+                break
+            for g in self._search_round(seed, r, log):  # a generator: break as soon as enough are kept
+                chosen = None
+                if self.p.squeeze_mm > 0.0:
+                    c1 = time.process_time()
+                    chosen = self._kept_squeeze(g)
+                    squeeze_cpu += time.process_time() - c1
+                if chosen is None and g.valid and self.exact_penetration(g) <= self.p.max_penetration_mm * 1e-3:
+                    chosen = g  # the touching grasp when no squeeze of it is kept
+                if chosen is not None and accept is not None:
+                    c1 = time.process_time()
+                    if not accept(chosen):
+                        refused.append(chosen)
+                        chosen = None
+                    accept_cpu += time.process_time() - c1
+                if chosen is not None:
+                    kept.append(chosen)
+                    if len(kept) == self.p.keep:
+                        break
+        kept.sort(key=lambda g: (-g.G, g.candidate))
+        return SearchResult(kept, log, time.perf_counter() - t0, time.process_time() - c0, squeeze_cpu, accept_cpu,
+                            refused)
+
+    def _search_round(self, seed: int, r: int, log: list):
+        """Round ``r``'s grasps to try, best first (a generator: what is not asked for is not searched):
+        candidates ``r * candidates`` to ``(r + 1) * candidates - 1`` are evaluated; the ``refine`` best
+        (by energy) are annealed one at a time, each chain's best valid grasp yielded once annealed;
+        then the best valid grasps of the other chains, best G first."""
         starts = []
-        for c in range(self.p.candidates):
+        for c in range(r * self.p.candidates, (r + 1) * self.p.candidates):
             rng = np.random.default_rng([int(seed), c])
             s = self.initial_state(rng)
             g = self.evaluate(s, c, -1)
@@ -421,34 +455,12 @@ class GraspSearch:
                 starts.append((self.energy(g), c, s, g, rng))
         starts.sort(key=lambda t: (t[0], t[1]))
         n_refine = self.p.refine or 2 * self.p.keep
-        best_per_candidate = {c: g for _, c, _, g, _ in starts if g.valid}
         for _, c, s, g, rng in starts[:n_refine]:
             b = self.anneal(s, g, rng, c, log)
             if b.valid:
-                best_per_candidate[c] = b
-        ranked = sorted(best_per_candidate.values(), key=lambda g: (-g.G, g.candidate))
-        kept, squeeze_cpu, accept_cpu, refused = [], 0.0, 0.0, []
-        for g in ranked:
-            if len(kept) == self.p.keep:
-                break
-            chosen = None
-            if self.p.squeeze_mm > 0.0:
-                c1 = time.process_time()
-                chosen = self._kept_squeeze(g)
-                squeeze_cpu += time.process_time() - c1
-            if chosen is None and g.valid and self.exact_penetration(g) <= self.p.max_penetration_mm * 1e-3:
-                chosen = g  # the touching grasp when no squeeze of it is kept
-            if chosen is not None and accept is not None:
-                c1 = time.process_time()
-                if not accept(chosen):
-                    refused.append(chosen)
-                    chosen = None
-                accept_cpu += time.process_time() - c1
-            if chosen is not None:
-                kept.append(chosen)
-        kept.sort(key=lambda g: (-g.G, g.candidate))
-        return SearchResult(kept, log, time.perf_counter() - t0, time.process_time() - c0, squeeze_cpu, accept_cpu,
-                            refused)
+                yield b
+        rest = [g for _, _, _, g, _ in starts[n_refine:] if g.valid]
+        yield from sorted(rest, key=lambda g: (-g.G, g.candidate))
 
     def _kept_squeeze(self, g: Grasp) -> Grasp | None:
         """The squeeze of ``g`` at the target depth, else at half of it: the first that is valid, within
@@ -472,5 +484,6 @@ class GraspSearch:
 
 def stats_row(g: Grasp, candidate: int, step: int) -> dict:
     return {"candidate": candidate, "step": step, "epsilon": g.epsilon, "volume": g.volume, "N_p": g.n_parts,
-            "palm_contact": g.palm_contact, "G": g.G, "max_penetration_mm": g.max_penetration_m * 1e3,
+            "palm_contact": g.palm_contact, "G": g.G,
+            "max_penetration_mm": None if math.isnan(g.max_penetration_m) else g.max_penetration_m * 1e3,
             "distal_flex_deg": g.distal_flex_deg, "valid": g.valid, "reason": g.reason}

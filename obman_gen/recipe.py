@@ -137,16 +137,15 @@ class GraspConfig:
     max_distal_flex_deg: float = key(94.0, "Reject grasps with a distal joint flexed beyond this (ObMan).", lo=0.0)
     palm_gamma: float = key(3.0, "Weight gamma_palm of G when the palm touches the object.", lo=0.0)
     candidates: int = key(64, "Initial wrist poses tried per object.", lo=1)
-    anneal_steps: int = key(60, "Simulated-annealing refinement steps per kept candidate.", lo=0)
+    anneal_steps: int = key(30, "Simulated-annealing refinement steps per kept candidate.", lo=0)
     squeeze_mm: float = key(1.5, "After the search, close each kept grasp further until its links press this "
                                  "deep into the object (at most 0.75 x max_penetration_mm); 0 keeps touching "
                                  "grasps.", lo=0.0)
-    max_displacement_mm: float = key(0.0, "Keep only grasps that hold: each kept grasp is simulated in PyBullet "
-                                           "with gravity along the object's six axis directions, by the published "
-                                           "protocol (Hasson et al. 2019) and by the strict test (mu, 1 s); a grasp "
-                                           "whose published displacement exceeds this in any direction, or that "
-                                           "drops in the strict test, is replaced by the next candidate. 0 (default "
-                                           "until the check keeps enough grasps): no simulation.", lo=0.0)
+    max_displacement_mm: float = key(5.0, "Keep only grasps that hold: each grasp about to be kept is simulated "
+                                           "in PyBullet by the published protocol (Hasson et al. 2019) with gravity "
+                                           "along the object's six axis directions; a grasp whose mean displacement "
+                                           "exceeds this, or whose worst exceeds 4 x this, is replaced by the next "
+                                           "candidate. 0: no simulation.", lo=0.0)
     workers: int = key(0, "Processes searching objects at once (0 = one per core); does not change the result.",
                        lo=0)
 

@@ -83,3 +83,27 @@ def test_left_hand_grasps_too(capsule):
     left = RigidHand.from_skinning(**box_hand("left"))
     res = GraspSearch(left, GraspObject(capsule), PARAMS).run(seed=7)
     assert res.grasps and all(g.epsilon > 0 for g in res.grasps)
+
+
+def test_search_stops_once_enough_grasps_are_kept_and_searches_again_when_short(hand, capsule):
+    """No chain is annealed after the one that gave the grasp asked for; when the accept check refuses
+    every grasp, each of the rounds evaluates new candidates (and nothing is kept)."""
+    obj = GraspObject(capsule)
+    params = SearchParams(keep=1, candidates=6, anneal_steps=2, refine=3, rounds=2)
+    early = 0
+    for seed in range(4):
+        once = GraspSearch(hand, obj, params).run(seed=seed)
+        annealed = list(dict.fromkeys(r["candidate"] for r in once.evaluated if r["step"] >= 0))
+        assert len(once.grasps) == 1 and len(once.evaluated) == params.candidates + len(annealed) * params.anneal_steps
+        if once.grasps[0].candidate in annealed:
+            assert annealed[-1] == once.grasps[0].candidate
+        else:
+            assert len(annealed) == params.refine
+        early += len(annealed) < params.refine
+    assert early > 0
+    tried = []
+    none = GraspSearch(hand, obj, params).run(seed=3, accept=lambda g: tried.append(g.candidate) or False)
+    assert none.grasps == [] and len(none.refused) == len(tried) > 0
+    rows = none.evaluated
+    assert len(rows) == params.rounds * (params.candidates + params.refine * params.anneal_steps)
+    assert sorted({r["candidate"] for r in rows if r["step"] == -1}) == list(range(params.rounds * params.candidates))

@@ -132,3 +132,38 @@ print(physics.simulate_displacement(geom, np.eye(3), np.array([0, -9.81, 0]), se
     done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, env=env, timeout=120)
     assert done.returncode == 0, done.stderr
     assert done.stdout == "vhacd\n" and "pybullet" not in done.stderr
+
+
+def test_published_displacements_match_one_world_per_direction(tmp_path, cache):
+    """The six directions in one world (the hand built once, a new object body each) give what six
+    separate worlds give."""
+    geom = _geometry(tmp_path)
+    walls, wall_faces = two_walls(0.0195)
+    dirs = np.vstack([np.eye(3), -np.eye(3)])
+    together, _ = physics.published_displacements(geom, walls, dirs, hand_faces=wall_faces)
+    apart = [physics.published_displacement(geom, walls, d, hand_faces=wall_faces)[0] for d in dirs]
+    assert together == pytest.approx(apart, abs=1e-9)
+
+
+def test_acceptance_refuses_a_grasp_touching_one_side_and_keeps_one_that_holds(tmp_path, cache):
+    """The stage's rule on the published protocol's six displacements: a cube pressed by one wall
+    falls away from it (refused); pressed between two walls it stays (kept)."""
+    from obman_gen.grasps.search import DIRECTIONS, holds
+
+    geom = _geometry(tmp_path)
+    one, one_faces = grid_wall((-0.0195, 0, 0), (0, 1, 0), (0, 0, 1))
+    walls, wall_faces = two_walls(0.0195)
+    fall = 0.5 * physics.PUBLISHED_GRAVITY * (physics.PUBLISHED_STEPS * physics.PUBLISHED_DT) ** 2
+    one_side = np.asarray(physics.published_displacements(geom, one, DIRECTIONS, hand_faces=one_faces)[0])
+    both = np.asarray(physics.published_displacements(geom, walls, DIRECTIONS, hand_faces=wall_faces)[0])
+    assert one_side.max() > 0.5 * fall  # away from the wall (and along it) the cube falls
+    assert both.max() < 3e-3
+    assert not holds(one_side * 1e3, 5.0) and holds(both * 1e3, 5.0)
+
+
+def test_acceptance_rule_mean_and_worst_direction():
+    from obman_gen.grasps.search import WORST_SHARE, holds
+
+    assert holds([4.0] * 6, 5.0) and not holds([6.0] * 6, 5.0)  # the mean
+    assert not holds([0.0] * 5 + [WORST_SHARE * 5.0 + 0.1], 5.0)  # a mean of 3.4 mm but one direction drops
+    assert holds([1.0] * 5 + [19.0], 5.0)  # mean 4 mm, worst under 4 x 5 mm

@@ -34,7 +34,7 @@ def test_build_grasps_writes_caches_and_records_errors(tmp_path):
     assert data["object_id"] == "cap1" and len(data["grasps"]) == 1
     assert tuple(data["grasps"][0]) == GRASP_FIELDS
     stats = json.loads((out / "02876657_cap1.stats.json").read_text())
-    assert len(stats["evaluated"]) == CFG.candidates + 2 * CFG.anneal_steps
+    assert len(stats["evaluated"]) == CFG.candidates + CFG.anneal_steps  # the first annealed chain is kept
     assert json.loads((out / "grasp_errors.json").read_text()) == summary["errors"]
     before = (out / "02876657_cap1.json").stat().st_mtime_ns
     again = build_grasps(entries, BoxHandModel(), CFG, 5, out, progress=False)
@@ -78,10 +78,11 @@ def test_catalog_relative_paths_object_scale_and_side_mismatch(tmp_path):
 
 
 def test_kept_grasps_are_simulated_and_a_refused_one_is_replaced(tmp_path, monkeypatch):
-    """With grasp.max_displacement_mm the stage simulates each grasp about to be kept (both protocols,
-    six gravity directions), records the displacements in the grasp JSON, and replaces a grasp that
-    moves too far by the next candidate (the first is refused here by a patched simulation)."""
+    """With grasp.max_displacement_mm the stage simulates each grasp about to be kept (the published
+    protocol, six gravity directions), records the displacements in the grasp JSON, and replaces a
+    grasp that moves too far by the next candidate (the first is refused here by a patched simulation)."""
     from obman_gen.grasps import physics
+    from obman_gen.grasps.search import DIRECTIONS
 
     monkeypatch.setenv("OBMAN_GEN_CACHE", str(tmp_path / "cache"))
     mesh_path = tmp_path / "cap.obj"
@@ -90,19 +91,19 @@ def test_kept_grasps_are_simulated_and_a_refused_one_is_replaced(tmp_path, monke
                              max_radius_m=0.07)]
     calls = []
 
-    def published(geom, verts, d, *, hand_faces):
+    def published(geom, verts, dirs, *, hand_faces, until=None):
+        assert np.array_equal(dirs, DIRECTIONS) and len(hand_faces)
         calls.append(len(calls))
-        return (0.5 if len(calls) <= 6 else 0.001), "vhacd"  # the first grasp moves 500 mm: refused
+        return ([0.5] * 6 if len(calls) == 1 else [0.001] * 6), "vhacd"  # the first grasp moves 500 mm: refused
 
-    monkeypatch.setattr(physics, "published_displacement", published)
-    monkeypatch.setattr(physics, "simulate_displacement", lambda *a, **k: (0.002, "vhacd"))
+    monkeypatch.setattr(physics, "published_displacements", published)
     cfg = SimpleNamespace(**{**vars(CFG), "max_displacement_mm": 10.0, "candidates": 12})
     summary = build_grasps(entries, BoxHandModel(), cfg, 5, tmp_path / "grasps", progress=False)
     row = summary["rows"][0]
-    assert len(row["physics_refused"]) == 1 and row["physics_refused"][0]["displacement_mm"]["strict"] == []
+    assert len(row["physics_refused"]) == 1 and row["physics_refused"][0]["displacement_mm"]["published"] == [500.0] * 6
     data = json.loads((tmp_path / "grasps" / "02876657_cap1.json").read_text())
-    assert len(data["grasps"]) == 1
-    assert data["grasps"][0]["displacement_mm"] == {"published": [1.0] * 6, "strict": [2.0] * 6}
+    assert len(data["grasps"]) == 1 and len(calls) == 2
+    assert data["grasps"][0]["displacement_mm"] == {"published": [1.0] * 6}
     assert tuple(data["grasps"][0])[:len(GRASP_FIELDS)] == GRASP_FIELDS
 
 

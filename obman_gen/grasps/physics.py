@@ -221,6 +221,16 @@ def published_displacement(geom: ObjectGeometry, hand_points: np.ndarray, gravit
     Bullet's default for the shape), lateral friction 3, restitution 0.5; 150 solver iterations,
     35 steps of 1/240 s under 9.8 m/s^2 along ``gravity_dir`` (down the image in a dataset); the
     figure is how far the object's base (its vertex mean) moved."""
+    moved, method = published_displacements(geom, hand_points, [gravity_dir], hand_faces=hand_faces)
+    return moved[0], method
+
+
+def published_displacements(geom: ObjectGeometry, hand_points: np.ndarray, gravity_dirs, *,
+                            hand_faces: np.ndarray, until=None) -> tuple[list[float], str]:
+    """:func:`published_displacement` for each of ``gravity_dirs`` (m each), in one PyBullet world: the
+    hand's shape is built once and each direction starts from a new object body at rest (the one
+    before removed, with its contacts). ``until(moved) -> bool``, when given, stops after the first
+    directions for which it is true (the list is then shorter)."""
     p = _pybullet()
     client = p.connect(p.DIRECT)
     try:
@@ -228,8 +238,6 @@ def published_displacement(geom: ObjectGeometry, hand_points: np.ndarray, gravit
         p.setPhysicsEngineParameter(enableFileCaching=0, **kw)
         p.setPhysicsEngineParameter(numSolverIterations=PUBLISHED_SOLVER_ITERATIONS, **kw)
         p.setPhysicsEngineParameter(fixedTimeStep=PUBLISHED_DT, **kw)
-        g = np.asarray(gravity_dir, float)
-        p.setGravity(*(PUBLISHED_GRAVITY * g / np.linalg.norm(g)).tolist(), **kw)
         hand_shape = p.createCollisionShape(p.GEOM_MESH, vertices=np.asarray(hand_points, float).tolist(),
                                             indices=np.asarray(hand_faces, int).ravel().tolist(),
                                             flags=p.GEOM_FORCE_CONCAVE_TRIMESH, **kw)
@@ -238,12 +246,20 @@ def published_displacement(geom: ObjectGeometry, hand_points: np.ndarray, gravit
         hulls, method = collision_hulls(geom.path, geom.verts, geom.faces, "published")
         start = geom.verts.mean(axis=0)
         shape = p.createCollisionShape(p.GEOM_MESH, fileName=str(hulls), **kw)
-        body = p.createMultiBody(baseMass=PUBLISHED_MASS, basePosition=start.tolist(), baseCollisionShapeIndex=shape,
-                                 **kw)
-        p.changeDynamics(body, -1, lateralFriction=PUBLISHED_FRICTION, restitution=PUBLISHED_RESTITUTION_OBJECT, **kw)
-        for _ in range(PUBLISHED_STEPS):
-            p.stepSimulation(**kw)
-        end = np.asarray(p.getBasePositionAndOrientation(body, **kw)[0])
-        return float(np.linalg.norm(end - start)), method
+        moved = []
+        for gravity_dir in gravity_dirs:
+            g = np.asarray(gravity_dir, float)
+            p.setGravity(*(PUBLISHED_GRAVITY * g / np.linalg.norm(g)).tolist(), **kw)
+            body = p.createMultiBody(baseMass=PUBLISHED_MASS, basePosition=start.tolist(),
+                                     baseCollisionShapeIndex=shape, **kw)
+            p.changeDynamics(body, -1, lateralFriction=PUBLISHED_FRICTION, restitution=PUBLISHED_RESTITUTION_OBJECT,
+                             **kw)
+            for _ in range(PUBLISHED_STEPS):
+                p.stepSimulation(**kw)
+            moved.append(float(np.linalg.norm(np.asarray(p.getBasePositionAndOrientation(body, **kw)[0]) - start)))
+            p.removeBody(body, **kw)
+            if until is not None and until(moved):
+                break
+        return moved, method
     finally:
         p.disconnect(client)

@@ -30,8 +30,9 @@ from obman_gen.verified import cached, read_checked, seal
 if TYPE_CHECKING:
     from obman_gen.objects.catalog import CatalogEntry
 
-STAGE_VERSION = 3  # 3: the winding-number solid's penetration; grasps simulated (grasp.max_displacement_mm)
+STAGE_VERSION = 4  # 4: grasps simulated by default (grasp.max_displacement_mm 5, the mean rule of ``holds``)
 DIRECTIONS = np.vstack([np.eye(3), -np.eye(3)])  # gravity directions of the stability check (object frame)
+WORST_SHARE = 4.0  # no direction may move the object more than this times grasp.max_displacement_mm
 PCA_COMPONENTS = 6  # pre-shapes use the hand's first PCA components (see rigid_hand_of)
 
 
@@ -102,7 +103,7 @@ def grasp_one(entry: CatalogEntry, hand: RigidHand, pca, params: SearchParams, s
     solid = ObjectGeometry(str(mesh_path), mesh.vertices, mesh.faces)  # the depths validate and stats measure
     obj = GraspObject(mesh, com=entry.com, max_radius=entry.max_radius_m, exact=lambda p: solid.signed_distance(p)[0])
     obj_seed = object_seed(seed, entry.id)
-    accept = stability_check(solid, hand, max_displacement_mm, params.mu) if max_displacement_mm > 0 else None
+    accept = stability_check(solid, hand, max_displacement_mm) if max_displacement_mm > 0 else None
     result = GraspSearch(hand, obj, params, pca=pca).run(obj_seed, accept)
     records = [{**grasp_record(g, hand, hand.side, obj_seed), **g.checks} for g in result.grasps]
     kept_stats = [{**{k: r[k] for k in ("epsilon", "volume", "N_p", "palm_contact", "G", "max_penetration_mm")},
@@ -125,23 +126,33 @@ def grasp_one(entry: CatalogEntry, hand: RigidHand, pca, params: SearchParams, s
     return {**summary, "cached": False}
 
 
-def stability_check(solid: ObjectGeometry, hand: RigidHand, max_displacement_mm: float, mu: float):
-    """``accept(grasp)`` for :meth:`GraspSearch.run`: the grasp holds under gravity along each of
-    DIRECTIONS by the published protocol (displacement <= ``max_displacement_mm``) and by the strict
-    test (friction ``mu``, 1 s, not dropped). Records ``checks["displacement_mm"]`` = {"published": [6],
-    "strict": [6]} (mm, in DIRECTIONS order; the strict test is skipped when the published one fails)."""
-    from obman_gen.grasps.physics import DROP_M, published_displacement, simulate_displacement
+def holds(published_mm, max_displacement_mm: float) -> bool:
+    """The acceptance rule on a grasp's published displacements (mm, one per gravity direction): their
+    mean is at most ``max_displacement_mm`` and none exceeds WORST_SHARE times it. In a dataset the
+    camera, so "down the image", is random relative to the hand: the published figure of the grasp's
+    samples is the mean over gravity directions, which the mean over DIRECTIONS estimates; the cap keeps
+    the tail (samples far over the mean) out."""
+    published_mm = np.asarray(published_mm, float)
+    return bool(published_mm.mean() <= max_displacement_mm and published_mm.max() <= WORST_SHARE * max_displacement_mm)
+
+
+def stability_check(solid: ObjectGeometry, hand: RigidHand, max_displacement_mm: float):
+    """``accept(grasp)`` for :meth:`GraspSearch.run`: the grasp's published-protocol displacement under
+    gravity along each of DIRECTIONS passes :func:`holds`. Records ``checks["displacement_mm"]`` =
+    {"published": [mm, in DIRECTIONS order]}: all six for a kept grasp; for a refused one, up to the
+    direction that decided it (the worst cap exceeded, or the sum already over six times the mean bound)."""
+    from obman_gen.grasps.physics import published_displacements
+
+    def decided(moved) -> bool:
+        mm = 1e3 * np.asarray(moved)
+        return bool(mm.max() > WORST_SHARE * max_displacement_mm or mm.sum() > len(DIRECTIONS) * max_displacement_mm)
 
     def accept(g) -> bool:
         verts = hand.skin(hand.forward(g.R, g.trans, g.q))
-        published = [1e3 * published_displacement(solid, verts, d, hand_faces=hand.faces)[0] for d in DIRECTIONS]
-        g.checks["displacement_mm"] = {"published": [round(x, 3) for x in published], "strict": []}
-        if max(published) > max_displacement_mm:
-            return False
-        strict = [1e3 * simulate_displacement(solid, verts, 9.81 * d, hand_faces=hand.faces, friction=mu)[0]
-                  for d in DIRECTIONS]
-        g.checks["displacement_mm"]["strict"] = [round(x, 3) for x in strict]
-        return max(strict) < DROP_M * 1e3
+        moved, _ = published_displacements(solid, verts, DIRECTIONS, hand_faces=hand.faces, until=decided)
+        published = [round(1e3 * x, 3) for x in moved]
+        g.checks["displacement_mm"] = {"published": published}
+        return len(published) == len(DIRECTIONS) and holds(published, max_displacement_mm)
 
     return accept
 
