@@ -1,9 +1,10 @@
 """Grasp physics: how far a grasped object moves under gravity with the hand fixed, in PyBullet, by
 two protocols: :func:`published_displacement`, the published metric (Hasson et al. 2019, the figures
 of the papers' tables), and :func:`simulate_displacement`, a stricter test (the recipe's friction,
-1 s, V-HACD hulls fitted to the surface). The grasp search keeps only grasps that hold under both;
-``stats`` reports both. Convex decompositions are cached in ``<cache>/vhacd/``. PyBullet is imported
-on first use, without its banner.
+1 s, V-HACD hulls fitted to the surface). The grasp search keeps only grasps that hold by the
+published one (:func:`obman_gen.grasps.search.holds`); ``stats`` and ``bench/grasp.py`` report
+both. Convex decompositions are cached in ``<cache>/vhacd/``. PyBullet is imported on first use,
+without its banner.
 """
 
 from __future__ import annotations
