@@ -55,7 +55,8 @@ entries = [CatalogEntry(**{k: v for k, v in e.items() if k in names}) for e in j
 summary = build_grasps(entries, load_hand("anny", "right"), GraspConfig(), job["seed"], job["out"], progress=False,
                        catalog_dir=job["catalog_dir"])
 fields = ("object_id", "kept", "cpu_seconds", "seconds", "cached")
-print(json.dumps([{k: r[k] for k in fields} for r in summary["rows"]]))
+errors = [{"error": e} for e in summary["errors"].values()]
+print(json.dumps([{k: r[k] for k in fields} for r in summary["rows"]] + errors))
 """
 
 
@@ -103,13 +104,18 @@ def run_revision(rev: str, entries: list[CatalogEntry], seed: int, out: Path, ca
         tree = Path(tmp) / "tree"
         subprocess.run(["git", "-C", str(repo), "worktree", "add", "--detach", "--quiet", str(tree), rev], check=True)
         try:
-            job = {"entries": [asdict(e) for e in entries], "seed": seed, "out": str(out),
-                   "catalog_dir": str(catalog_dir) if catalog_dir else None}
+            base = (catalog_dir or Path.cwd()).resolve()  # the subprocess runs in the revision's tree
+            job = {"entries": [{**asdict(e), "watertight_path": str(base / e.watertight_path)} for e in entries],
+                   "seed": seed, "out": str(out.resolve()), "catalog_dir": None}
             done = subprocess.run([sys.executable, "-c", OLD_STAGE], input=json.dumps(job), capture_output=True,
                                   text=True, check=True, cwd=tree, env={**os.environ, "PYTHONPATH": str(tree)})
         finally:
             subprocess.run(["git", "-C", str(repo), "worktree", "remove", "--force", str(tree)], check=True)
-    return json.loads(done.stdout.strip().splitlines()[-1])
+    rows = json.loads(done.stdout.strip().splitlines()[-1])
+    errors = [r["error"] for r in rows if "error" in r]
+    if errors:
+        raise SystemExit(f"revision {rev}: {len(errors)} objects failed, e.g. {errors[0]}")
+    return rows
 
 
 def main() -> None:
