@@ -17,7 +17,7 @@ relative to the hand): the published protocol (Hasson et al. 2019) along EVAL_DI
 the strict test (recipe mu, 1 s; about 3 CPU s each) along the first ``--strict-directions``; then the
 issue's targets beside the figures. ``--against REV`` runs the grasp stage of git revision REV (a
 detached ``git worktree`` in a temporary folder, its own recipe defaults) on the same objects in a
-subprocess, and prints its CPU time per object and the ratio.
+subprocess, and prints its CPU time per object and the ratio (with ``--physics``, its grasps' figures too).
 """
 
 from __future__ import annotations
@@ -186,9 +186,9 @@ def main() -> None:
               f"{100 * sum(r.get('physics_cpu_seconds', 0.0) for r in fresh) / cpu:.1f}% of the CPU time")
     else:
         print("all objects cached: delete the output folder to time the search")
+    old_out = args.work / f"grasps_rev_{args.against}_s{args.seed}"
     if args.against:
-        old = run_revision(args.against, entries, args.seed, args.work / f"grasps_rev_{args.against}_s{args.seed}",
-                           catalog_dir)
+        old = run_revision(args.against, entries, args.seed, old_out, catalog_dir)
         new_cpu = {r["object_id"]: r["cpu_seconds"] for r in rows}
         if any(r["cached"] for r in old) or not fresh:
             print(f"against {args.against}: cached results, delete the output folders to time both")
@@ -200,6 +200,9 @@ def main() -> None:
               f"median per-object ratio {statistics.median(ratios):.2f}")
     if args.physics:
         physics(entries, out, model, cfg, catalog_dir, args.strict_directions, summary)
+        if args.against:
+            print(f"{args.against}'s grasps:")
+            physics(entries, old_out, model, cfg, catalog_dir, args.strict_directions, {"rows": old})
 
 
 def physics(entries: list[CatalogEntry], grasps_dir: Path, model, cfg, catalog_dir: Path | None, strict_n: int,
