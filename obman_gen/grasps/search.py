@@ -1,7 +1,9 @@
 """The grasp stage: search grasps for every object of a processed catalog and write the files.
 
-One JSON per object in ObMan's wrapper (see :mod:`grasping.io`), ``<out>/<class_id>_<id>.json``, and
-beside it ``<class_id>_<id>.stats.json``: the cache key, timings and one row per evaluated hand pose.
+One JSON per object in ObMan's wrapper (see :mod:`grasping.io`), ``<out>/<class_id>_<id>.json`` (each
+grasp with ``displacement_mm`` = {"published": [6 mm]} when ``grasp.max_displacement_mm`` > 0, see
+:func:`stability_check`), and beside it ``<class_id>_<id>.stats.json``: the cache key, timings, the
+grasps the check refused and one row per evaluated hand pose.
 A file is rebuilt only when its inputs change (catalog entry, mesh bytes, hand arrays, grasp keys,
 seed, stage version), so a rerun is instant. One object failing never stops the batch: its error
 is recorded in ``<out>/grasp_errors.json`` and in the summary.
