@@ -1,5 +1,5 @@
 """Real pipeline samples for the benchmarks: the obman recipe's SceneSampler (Anny body and hand,
-procedural objects with searched grasps, built-in backgrounds), with a small stage budget.
+procedural objects with searched grasps, the built-in backgrounds), with a small stage budget.
 
 The stage keys are the tests' (one object per category, 24 grasp candidates, 20 annealing steps), so
 the products are built once (a few minutes) and shared with tests/test_recipes_render.py's cache.
@@ -14,7 +14,10 @@ for path in (ROOT, ROOT / "tests"):
     if str(path) not in sys.path:
         sys.path.insert(0, str(path))
 
-STAGE_KEYS = {"objects.per_class": 1, "grasp.candidates": 24, "grasp.anneal_steps": 20}
+STAGE_KEYS = {"objects.per_class": 1, "grasp.candidates": 24, "grasp.anneal_steps": 20,
+              # the built-in backgrounds instead of the recipe's rendered rooms (a pool of 1000 costs about
+              # 85 min to build); a sample's background is one cached image either way
+              "background.source": "builtin"}
 
 
 def obman_recipe(mode: str = "sh", width: int = 256, **overrides):

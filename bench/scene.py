@@ -36,7 +36,7 @@ def main() -> None:
     products = make_products(Path(tempfile.mkdtemp()), load_hand("anny", "right"))
     rows = []
     for body in ("anny", "none"):
-        sampler = SceneSampler(load_recipe("obman", {"body.source": body}), products)
+        sampler = SceneSampler(load_recipe("obman", {"body.source": body, "background.source": "builtin"}), products)
         draw, pose, meta = [], [], []
         for i in range(args.samples):
             t = time.perf_counter()
@@ -49,7 +49,7 @@ def main() -> None:
             sampler.meta(spec, posed)
             meta.append(time.perf_counter() - t)
         rows.append((body, draw, pose, meta))
-    model = SceneSampler(load_recipe("obman"), products).body.model
+    model = SceneSampler(load_recipe("obman", {"background.source": "builtin"}), products).body.model
     base = []
     for _ in range(50):
         t = time.perf_counter()

@@ -20,7 +20,10 @@ pytestmark = pytest.mark.slow
 TINY = {"image.width": 48, "image.height": 48, "render.samples": 2, "render.threads": 2,
         "dataset.seed": 7, "dataset.train": 3, "dataset.val": 0, "dataset.test": 0,
         "grasp.candidates": 24, "grasp.anneal_steps": 20, "objects.per_class": 1,
-        "filter.min_hand_pixels": 20, "filter.min_obj_pixels": 20}
+        "filter.min_hand_pixels": 20, "filter.min_obj_pixels": 20,
+        # a 5-room pool of tiny rooms for the recipes drawing from rendered rooms (obman and its variants)
+        "background.rooms": 5, "background.rooms_width": 64, "background.rooms_height": 48,
+        "background.rooms_samples": 4}
 # Digests of every file these renders publish. Refactors must leave them unchanged; a change that is meant
 # to change the output rewrites them with OBMAN_GEN_WRITE_DIGESTS=1 (and says so in its commit).
 # The bytes depend on the CPU's SIMD paths too: on a CPU whose instruction set differs from the one the
