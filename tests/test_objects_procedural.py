@@ -103,6 +103,18 @@ def test_a_damaged_model_is_written_again(tmp_path, capsys, how):
     assert knife.stat().st_mtime_ns == kept
 
 
+@pytest.mark.parametrize("category", CATEGORIES)
+def test_every_draw_builds_a_model(category):
+    """No draw of the generator fails: one bowl in 230 failed (a floor higher than the bowl)
+    stopped a 308-per-class catalog and the rendered-room pool (bowls are clutter there)."""
+    from obman_gen.objects.procedural import BUILDERS
+
+    for seed in range(150):  # bowl 123 failed before
+        model, _ = BUILDERS[category](np.random.default_rng(seed))
+        for part in model.parts:
+            assert len(part.faces) and np.isfinite(part.vertices).all(), (category, seed)
+
+
 def test_variety_within_a_category(tmp_path):
     objs = write_procedural_shapenet(tmp_path, ("bottle", "cellphone"), 4, seed=1)
     for group in (objs[:4], objs[4:]):

@@ -335,6 +335,8 @@ def _vessel_profile(rng, R, H, foot, wall, base, n, flare=0.0, power=None):
     `flare` turns the last tenth of the wall outward by that share of R (a lip)."""
     t = np.linspace(0, 1, n)
     p = rng.uniform(0.5, 1.5) if power is None else power
+    if base >= H:  # a bowl too shallow for its floor: the cavity keeps a tenth of the height
+        base = 0.9 * H
     outer_r = foot + (R - foot) * t ** p
     if flare:
         outer_r = outer_r + flare * R * np.clip((t - 0.85) / 0.15, 0, 1) ** 2
