@@ -39,6 +39,7 @@ CLOSE_ORDER = (0, 1, 3, 2, 4)  # index, middle, ring, pinky, thumb (indices into
 PRECISION_SHARE = 0.25
 MIN_APPROACH_STEP_M = 0.002
 SQUEEZE_BOUND_SHARE = 0.75  # the squeeze's target depth stays below this share of max_penetration_mm
+TRAVEL_SLACK_M = 1e-9  # added to a step's length in the approach's distance bounds (rounding; far above it)
 
 
 @dataclass(frozen=True)
@@ -134,10 +135,15 @@ class GraspSearch:
         objs = self.hand.fcl_objects
         return any(fcl.collide(objs[j], objs[k], self._creq, fcl.CollisionResult()) for k in self.pairs_of[j])
 
-    def _hand_min_distance(self, T: np.ndarray) -> float:
+    def _hand_min_distance(self, T: np.ndarray, known: np.ndarray) -> float:
         """Distance from the hand (parts set to ``T``) to the object. Parts are visited by a lower bound
         on their distance (nearest surface sample minus the sample gap minus the part's bounding
-        radius) and skipped once the bound exceeds the best distance so far."""
+        radius) and skipped once the bound exceeds the best distance so far.
+
+        ``known`` (16,) holds a lower bound on each part's distance, updated here with the distances FCL
+        measures (the approach lowers it by each translation: a distance shrinks by at most the step); a
+        part whose ``known`` is not below the best so far is not measured, as its distance could not
+        lower the best: the result is the same as measuring it."""
         centres = np.einsum("jab,jb->ja", T[:, :3, :3], self.hand.part_centres) + T[:, :3, 3]
         gap, _ = self.obj.tree.query(centres)
         bound = gap - self.obj.sample_gap - self.hand.part_radii
@@ -145,9 +151,10 @@ class GraspSearch:
         for j in np.argsort(bound):
             if bound[j] >= best:
                 break
-            best = min(
-                best, fcl.distance(self.hand.fcl_objects[j], self.obj.fcl_object, self._dreq, fcl.DistanceResult())
-            )
+            if known[j] >= best:
+                continue
+            known[j] = fcl.distance(self.hand.fcl_objects[j], self.obj.fcl_object, self._dreq, fcl.DistanceResult())
+            best = min(best, known[j])
         return best
 
     # ---- candidates ---------------------------------------------------------------------------
@@ -215,8 +222,9 @@ class GraspSearch:
             return None, "cannot start clear of the object"
         travel_max = 4.0 * self.obj.max_radius + 0.2
         travel = 0.0
+        known = np.full(16, -np.inf)  # lower bounds on the parts' distances (see _hand_min_distance)
         for _ in range(400):
-            d = self._hand_min_distance(T)
+            d = self._hand_min_distance(T, known)
             if d <= 0.5 * self.contact_m:
                 return trans, ""
             step = max(d - 0.25 * self.contact_m, MIN_APPROACH_STEP_M)
@@ -238,6 +246,7 @@ class GraspSearch:
                 self.hand.set_part_transforms(self.hand.forward(state.R, trans, state.q))
                 return trans, ""
             trans, travel = moved, travel + step
+            known -= step + TRAVEL_SLACK_M
         return None, "approach did not converge"
 
     def _hits_object_any(self) -> bool:
