@@ -122,6 +122,7 @@ class GraspSearch:
         self.pca = pca  # optional (components (K,45) rows, mean (45,)) for pre-shapes
         self.contact_m = params.contact_mm * 1e-3
         self._creq = fcl.CollisionRequest()
+        self._cres = fcl.CollisionResult()  # reused: only collide's return value is read (see _hits_hand)
         self._dreq = fcl.DistanceRequest()
         self.lo, self.hi = hand.limits[:, 0], hand.limits[:, 1]
         self.speeds = hand.close_speeds()
@@ -129,11 +130,21 @@ class GraspSearch:
 
     # ---- collision helpers ------------------------------------------------------------------
     def _hits_object(self, j: int) -> bool:
-        return bool(fcl.collide(self.hand.fcl_objects[j], self.obj.fcl_object, self._creq, fcl.CollisionResult()))
+        if fcl.collide(self.hand.fcl_objects[j], self.obj.fcl_object, self._creq, self._cres):
+            self._cres.contacts.clear()
+            return True
+        return False
 
     def _hits_hand(self, j: int) -> bool:
-        objs = self.hand.fcl_objects
-        return any(fcl.collide(objs[j], objs[k], self._creq, fcl.CollisionResult()) for k in self.pairs_of[j])
+        """Whether part ``j`` collides with a part it is paired with. One CollisionResult serves every
+        call (collide appends a contact to it on a hit: cleared), a plain loop: half the cost of ``any``
+        over fresh results, as this runs ~250 times per evaluated pose."""
+        part, objs, req, res = self.hand.fcl_objects[j], self.hand.fcl_objects, self._creq, self._cres
+        for k in self.pairs_of[j]:
+            if fcl.collide(part, objs[k], req, res):
+                res.contacts.clear()
+                return True
+        return False
 
     def _hand_min_distance(self, T: np.ndarray, known: np.ndarray) -> float:
         """Distance from the hand (parts set to ``T``) to the object. Parts are visited by a lower bound
