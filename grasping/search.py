@@ -146,7 +146,7 @@ class GraspSearch:
                 return True
         return False
 
-    def _hand_min_distance(self, T: np.ndarray, known: np.ndarray) -> float:
+    def _hand_min_distance(self, T: np.ndarray, known: np.ndarray, enough: float) -> float:
         """Distance from the hand (parts set to ``T``) to the object. Parts are visited by a lower bound
         on their distance (nearest surface sample minus the sample gap minus the part's bounding
         radius) and skipped once the bound exceeds the best distance so far.
@@ -154,7 +154,8 @@ class GraspSearch:
         ``known`` (16,) holds a lower bound on each part's distance, updated here with the distances FCL
         measures (the approach lowers it by each translation: a distance shrinks by at most the step); a
         part whose ``known`` is not below the best so far is not measured, as its distance could not
-        lower the best: the result is the same as measuring it."""
+        lower the best: the result is the same as measuring it. Once the best is ``enough`` or less the
+        rest are not measured either: the caller asks no more (the value returned is then an upper bound)."""
         centres = np.einsum("jab,jb->ja", T[:, :3, :3], self.hand.part_centres) + T[:, :3, 3]
         gap, _ = self.obj.tree.query(centres)
         bound = gap - self.obj.sample_gap - self.hand.part_radii
@@ -166,6 +167,8 @@ class GraspSearch:
                 continue
             known[j] = fcl.distance(self.hand.fcl_objects[j], self.obj.fcl_object, self._dreq, fcl.DistanceResult())
             best = min(best, known[j])
+            if best <= enough:
+                break
         return best
 
     # ---- candidates ---------------------------------------------------------------------------
@@ -211,7 +214,8 @@ class GraspSearch:
 
     # ---- approach and close ---------------------------------------------------------------
     def approach(self, state: HandState) -> tuple[np.ndarray | None, str]:
-        """Translation at first contact moving along the palm normal, or None and why not.
+        """Translation at first contact moving along the palm normal, or None and why not; the hand's
+        FCL parts are left at that translation.
 
         Conservative advancement: a step of the current hand-object distance cannot collide; when
         that distance is small the step is at least ``MIN_APPROACH_STEP_M`` and a collision is bisected
@@ -235,7 +239,7 @@ class GraspSearch:
         travel = 0.0
         known = np.full(16, -np.inf)  # lower bounds on the parts' distances (see _hand_min_distance)
         for _ in range(400):
-            d = self._hand_min_distance(T, known)
+            d = self._hand_min_distance(T, known, 0.5 * self.contact_m)
             if d <= 0.5 * self.contact_m:
                 return trans, ""
             step = max(d - 0.25 * self.contact_m, MIN_APPROACH_STEP_M)
@@ -334,8 +338,7 @@ class GraspSearch:
         if trans is None:
             return Grasp(state.R, state.trans, state.q, [], 0.0, 0.0, 0, False, 0.0, 0.0, 0.0, False, why,
                          candidate, step)
-        self.hand.set_part_transforms(self.hand.forward(state.R, trans, state.q))
-        q = self.close(state.R, trans, state.q)
+        q = self.close(state.R, trans, state.q)  # approach left the FCL parts at (R, trans, q)
         return self.score(state.R, trans, q, candidate, step)
 
     def squeeze(self, g: Grasp, depth_m: float | None = None) -> Grasp:
