@@ -167,6 +167,17 @@ class RigidHand:
 
     def forward(self, global_R: np.ndarray, trans: np.ndarray, q: np.ndarray) -> np.ndarray:
         """(16, 4, 4) transforms taking rest coordinates of each part to the posed world frame."""
+        return self.translate(self.frames(global_R, q), trans)
+
+    @staticmethod
+    def translate(frames: np.ndarray, trans: np.ndarray) -> np.ndarray:
+        """:meth:`forward` (bit for bit) from its ``frames``: a pose moved along costs no kinematics."""
+        T = frames.copy()
+        T[:, :3, 3] += np.asarray(trans, float)
+        return T
+
+    def frames(self, global_R: np.ndarray, q: np.ndarray) -> np.ndarray:
+        """:meth:`forward`'s transforms before the translation is added (see :meth:`translate`)."""
         R = self.joint_rotations(q)
         J = self.rest_joints
         rot = np.empty((16, 3, 3))
@@ -179,7 +190,7 @@ class RigidHand:
             pos[level] = np.einsum("jab,jb->ja", rot[parent], self._bone_offsets[level]) + pos[parent]
         T = np.zeros((16, 4, 4))
         T[:, :3, :3] = rot
-        T[:, :3, 3] = pos - np.einsum("jab,jb->ja", rot, J) + np.asarray(trans, float)
+        T[:, :3, 3] = pos - np.einsum("jab,jb->ja", rot, J)
         T[:, 3, 3] = 1.0
         return T
 

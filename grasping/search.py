@@ -223,7 +223,8 @@ class GraspSearch:
         """
         a = state.R @ self.hand.palm_normal
         trans = state.trans.copy()
-        T = self.hand.forward(state.R, trans, state.q)
+        frames = self.hand.frames(state.R, state.q)  # only the translation changes from here
+        T = self.hand.translate(frames, trans)
         self.hand.set_part_transforms(T)
         if any(self._hits_hand(j) for j in range(16)):
             return None, "pre-shape self-collision"
@@ -231,7 +232,7 @@ class GraspSearch:
             if not self._hits_object_any():
                 break
             trans -= a * 0.02
-            T = self.hand.forward(state.R, trans, state.q)
+            T = self.hand.translate(frames, trans)
             self.hand.set_part_transforms(T)
         else:
             return None, "cannot start clear of the object"
@@ -246,19 +247,19 @@ class GraspSearch:
             if travel + step > travel_max:
                 return None, "approach missed the object"
             moved = trans + a * step
-            T = self.hand.forward(state.R, moved, state.q)
+            T = self.hand.translate(frames, moved)
             self.hand.set_part_transforms(T)
             if step > d and self._hits_object_any():
                 lo, hi = 0.0, step
                 while hi - lo > 0.5 * self.contact_m:
                     mid = 0.5 * (lo + hi)
-                    self.hand.set_part_transforms(self.hand.forward(state.R, trans + a * mid, state.q))
+                    self.hand.set_part_transforms(self.hand.translate(frames, trans + a * mid))
                     if self._hits_object_any():
                         hi = mid
                     else:
                         lo = mid
                 trans = trans + a * lo
-                self.hand.set_part_transforms(self.hand.forward(state.R, trans, state.q))
+                self.hand.set_part_transforms(self.hand.translate(frames, trans))
                 return trans, ""
             trans, travel = moved, travel + step
             known -= step + TRAVEL_SLACK_M
