@@ -127,6 +127,21 @@ class GraspSearch:
         self.lo, self.hi = hand.limits[:, 0], hand.limits[:, 1]
         self.speeds = hand.close_speeds()
         self.pairs_of = {j: [(a if b == j else b) for a, b in hand.self_pairs if j in (a, b)] for j in range(16)}
+        self._closing = [self._closing_steps(c) for c in range(len(CHAIN_JOINTS))]
+
+    def _closing_steps(self, c: int) -> dict:
+        """:meth:`close`'s step of chain ``c`` by its first moving flexion DOF (1-3): the DOF increment
+        (20,) and how many bisections a step that collides gets."""
+        out = {}
+        for active in (1, 2, 3):
+            lever = self.hand.lever[CHAIN_JOINTS[c][active - 1]]
+            # at most ``close_step_mm`` of travel for the farthest point of the moving links
+            step = min(math.radians(self.p.close_step_deg), self.p.close_step_mm * 1e-3 / lever)
+            dq = np.zeros(20)
+            dq[4 * c: 4 * c + 4][active:] = step * self.speeds[active:]
+            travel = step * lever
+            out[active] = dq, max(1, math.ceil(math.log2(max(travel / (0.5 * self.contact_m), 1.0))))
+        return out
 
     # ---- collision helpers ------------------------------------------------------------------
     def _hits_object(self, j: int) -> bool:
@@ -274,35 +289,29 @@ class GraspSearch:
         (the squeeze). The hand's FCL parts must be set to (R, trans, q) on entry; they are left at
         the result."""
         q = q.copy()
-        hand = self.hand
+        hand, objs = self.hand, self.hand.fcl_objects
         for c in CLOSE_ORDER:
             joints = CHAIN_JOINTS[c]
-            dofs = slice(4 * c, 4 * c + 4)
             active = 1
-            T = hand.chain_forward(c, R, trans, q)
+            T = None  # the chain's transforms at the last place()
 
             # place and first_hit are called within this iteration only (B023: they read this chain's names).
             def place(qq, moving):
                 nonlocal T
                 T = hand.chain_forward(c, R, trans, qq)  # noqa: B023
-                for j in moving:
-                    k = joints.index(j)  # noqa: B023
-                    hand.fcl_objects[j].setTransform(fcl.Transform(T[k, :3, :3], T[k, :3, 3]))
+                for k in range(3 - len(moving), 3):  # moving: the chain's last links
+                    objs[joints[k]].setTransform(fcl.Transform(T[k, :3, :3], T[k, :3, 3]))  # noqa: B023
 
             def first_hit(moving):
                 for j in moving:
-                    pose_j = T[joints.index(j)]  # noqa: B023
-                    if (self._hits_object(j) if depth is None else self._deeper_than(j, pose_j, depth)) \
-                            or self._hits_hand(j):
+                    if (self._hits_object(j) if depth is None else self._deeper_than(j, T[joints.index(j)], depth)) \
+                            or self._hits_hand(j):  # noqa: B023
                         return j
                 return None
 
             while active <= 3:
                 moving = joints[active - 1:]
-                # at most ``max_step_mm`` of travel for the farthest point of the moving links
-                step = min(math.radians(self.p.close_step_deg), self.p.close_step_mm * 1e-3 / hand.lever[moving[0]])
-                dq = np.zeros(20)
-                dq[dofs][active:] = step * self.speeds[active:]
+                dq, bisections = self._closing[c][active]
                 q_new = np.clip(q + dq, self.lo, self.hi)
                 if np.all(np.abs(q_new - q) <= 1e-8 + 1e-5 * np.abs(q)):  # np.allclose's test, at a tenth of its cost
                     break
@@ -312,8 +321,7 @@ class GraspSearch:
                     q = q_new
                     continue
                 lo, hi = 0.0, 1.0
-                travel = step * hand.lever[moving[0]]
-                for _ in range(max(1, math.ceil(math.log2(max(travel / (0.5 * self.contact_m), 1.0))))):
+                for _ in range(bisections):
                     mid = 0.5 * (lo + hi)
                     place(q + mid * (q_new - q), moving)
                     h = first_hit(moving)
