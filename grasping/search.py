@@ -40,6 +40,7 @@ PRECISION_SHARE = 0.25
 MIN_APPROACH_STEP_M = 0.002
 SQUEEZE_BOUND_SHARE = 0.75  # the squeeze's target depth stays below this share of max_penetration_mm
 TRAVEL_SLACK_M = 1e-9  # added to a step's length in the approach's distance bounds (rounding; far above it)
+ALTERNATIVES = 3  # an annealed chain's next-best valid grasps tried (after the chains' best) when one is refused
 
 
 @dataclass(frozen=True)
@@ -55,7 +56,7 @@ class SearchParams:
     candidates: int = 64
     anneal_steps: int = 30
     refine: int = 0                 # candidates annealed; 0 = 2 * keep
-    rounds: int = 3                 # rounds of ``candidates`` at most, while fewer than ``keep`` grasps are kept
+    rounds: int = 5                 # rounds of ``candidates`` at most, while fewer than ``keep`` grasps are kept
     close_step_deg: float = 4.0     # closing step of a chain's DOF ...
     close_step_mm: float = 4.0      # ... and at most this travel of its farthest point (thin objects)
     anneal_rot_deg: float = 6.0
@@ -423,8 +424,10 @@ class GraspSearch:
                 break
         return HandState(R, trans, q)
 
-    def anneal(self, state: HandState, first: Grasp, rng: np.random.Generator, candidate: int, log: list) -> Grasp:
-        cur_s, cur_e, best = state, self.energy(first), first
+    def anneal(self, state: HandState, first: Grasp, rng: np.random.Generator, candidate: int, log: list) -> list:
+        """The chain's valid grasps (``first`` included if valid), best G first."""
+        cur_s, cur_e = state, self.energy(first)
+        valid = [first] if first.valid else []
         steps = self.p.anneal_steps
         for k in range(steps):
             temp = self.p.anneal_t0 * (0.02 ** (k / max(1, steps - 1)))
@@ -434,9 +437,9 @@ class GraspSearch:
             e = self.energy(g)
             if e < cur_e or rng.random() < math.exp(-(e - cur_e) / temp):
                 cur_s, cur_e = s, e
-            if g.valid and (not best.valid or g.G > best.G):
-                best = g
-        return best
+            if g.valid:
+                valid.append(g)
+        return sorted(valid, key=lambda g: (-g.G, g.step))
 
     def run(self, seed: int, accept=None) -> SearchResult:
         """Search, refine, squeeze and keep the best ``keep`` grasps. ``accept(grasp) -> bool``, when
@@ -451,6 +454,8 @@ class GraspSearch:
             if len(kept) == self.p.keep:
                 break
             for g in self._search_round(seed, r, log):  # a generator: break as soon as enough are kept
+                if any(k.candidate == g.candidate for k in kept):
+                    continue  # an alternative of a chain already kept: kept grasps come from distinct candidates
                 chosen = None
                 if self.p.squeeze_mm > 0.0:
                     c1 = time.process_time()
@@ -487,12 +492,13 @@ class GraspSearch:
                 starts.append((self.energy(g), c, s, g, rng))
         starts.sort(key=lambda t: (t[0], t[1]))
         n_refine = self.p.refine or 2 * self.p.keep
-        for _, c, s, g, rng in starts[:n_refine]:
-            b = self.anneal(s, g, rng, c, log)
-            if b.valid:
-                yield b
         rest = [g for _, _, _, g, _ in starts[n_refine:] if g.valid]
-        yield from sorted(rest, key=lambda g: (-g.G, g.candidate))
+        for _, c, s, g, rng in starts[:n_refine]:
+            chain = self.anneal(s, g, rng, c, log)
+            if chain:
+                yield chain[0]
+                rest += chain[1:1 + ALTERNATIVES]
+        yield from sorted(rest, key=lambda g: (-g.G, g.candidate, g.step))
 
     def _kept_squeeze(self, g: Grasp) -> Grasp | None:
         """The squeeze of ``g`` at the target depth, else at half of it: the first that is valid, within

@@ -140,6 +140,8 @@ class GraspConfig:
     palm_gamma: float = key(3.0, "Weight gamma_palm of G when the palm touches the object.", lo=0.0)
     candidates: int = key(64, "Initial wrist poses tried per object.", lo=1)
     anneal_steps: int = key(30, "Simulated-annealing refinement steps per kept candidate.", lo=0)
+    rounds: int = key(5, "Rounds of `candidates` new candidates searched at most while an object has fewer than "
+                         "`keep` grasps (most objects are done in the first).", lo=1)
     squeeze_mm: float = key(1.5, "After the search, close each kept grasp further until its links press this "
                                  "deep into the object (at most 0.75 x max_penetration_mm); 0 keeps touching "
                                  "grasps.", lo=0.0)

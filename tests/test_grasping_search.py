@@ -107,3 +107,29 @@ def test_search_stops_once_enough_grasps_are_kept_and_searches_again_when_short(
     rows = none.evaluated
     assert len(rows) == params.rounds * (params.candidates + params.refine * params.anneal_steps)
     assert sorted({r["candidate"] for r in rows if r["step"] == -1}) == list(range(params.rounds * params.candidates))
+
+
+def test_a_refused_chain_offers_its_next_best_grasps_and_kept_ones_are_distinct_candidates(hand, capsule):
+    """When the accept check refuses an annealed chain's best grasp, the chain's next-best valid grasps
+    (other annealing steps, lower G) are tried later; two kept grasps never come from one candidate."""
+    obj = GraspObject(capsule)
+    params = SearchParams(keep=2, candidates=6, anneal_steps=8, refine=2, rounds=1)
+    alternatives = 0
+    for seed in range(3):
+        tried = []
+
+        def accept(g, tried=tried):  # refuse the first grasp offered of each candidate
+            tried.append((g.candidate, g.step, g.G))
+            return sum(c == g.candidate for c, _, _ in tried) > 1
+
+        result = GraspSearch(hand, obj, params).run(seed=seed, accept=accept)
+        kept = [g.candidate for g in result.grasps]
+        assert len(kept) == len(set(kept))
+        for c in kept:  # nothing of a candidate is offered once one of its grasps is kept
+            offers = [t for t in tried if t[0] == c]
+            assert offers[-1][1] in [g.step for g in result.grasps if g.candidate == c]
+        for c in {t[0] for t in tried}:
+            offers = [(s, G) for cc, s, G in tried if cc == c]
+            alternatives += len(offers) > 1
+            assert len({s for s, _ in offers}) == len(offers)  # each offer is another annealing step
+    assert alternatives > 0
