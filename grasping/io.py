@@ -2,10 +2,11 @@
 
 Ours, one JSON per object: ``{object_cat, object_id, object_scale, grasps}``, grasps sorted by G, each
 ``{side, mano_pose (48), mano_trans (3), contacts [{part, point, normal}], epsilon, volume, N_p,
-palm_contact, G, max_penetration_mm, seed}``. Poses, points and normals are in the frame of the
-watertight object mesh, metres; ``mano_pose`` is MANO's (global axis-angle, then 15 joints in MANO
-order index, middle, pinky, ring, thumb; no PCA mean added); a vertex goes to
-``G_j [I | -J_j] v + mano_trans`` (the global rotation is about the wrist joint). ``normal`` is the
+palm_contact, G, max_penetration_mm, seed}``, and ``hand``: which hand model the poses are of
+(obman-gen writes ``{name, digest}``, see ``obman_gen.grasps.search.hand_record``). Poses, points
+and normals are in the frame of the watertight object mesh, metres; ``mano_pose`` is MANO's (global
+axis-angle, then 15 joints in MANO order index, middle, pinky, ring, thumb; no PCA mean added); a vertex
+goes to ``G_j [I | -J_j] v + mano_trans`` (the global rotation is about the wrist joint). ``normal`` is the
 object's unit inward normal at ``point``. ``N_p`` counts the palm. ``seed`` is the object's search
 seed: ``GraspSearch(...).run(seed)`` with the same hand, object and parameters rebuilds the file.
 
@@ -64,10 +65,12 @@ def write_json_atomic(path: Path, data) -> None:
     os.replace(tmp, path)
 
 
-def write_object_grasps(path: Path, object_cat: str, object_id: str, object_scale: float, records: list) -> None:
+def write_object_grasps(path: Path, object_cat: str, object_id: str, object_scale: float, records: list,
+                        hand: dict | None = None) -> None:
+    """Our file; ``hand`` (e.g. ``{"name", "digest"}`` of the hand model searched with) is recorded as is."""
     records = sorted(records, key=lambda r: -r["G"])
-    write_json_atomic(path, {"object_cat": object_cat, "object_id": object_id, "object_scale": float(object_scale),
-                             "grasps": records})
+    data = {"object_cat": object_cat, "object_id": object_id, "object_scale": float(object_scale), "grasps": records}
+    write_json_atomic(path, {**data, "hand": hand} if hand is not None else data)
 
 
 MAX_TRANS_M = 10.0  # a wrist farther than this from the object's origin is no grasp (values are in metres)

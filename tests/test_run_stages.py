@@ -121,6 +121,18 @@ def test_bad_product_folders_give_one_line_errors(built, tmp_path):
     path = edit_first_grasp(left, side="left")
     one_line_error(obman_gen(*render, "--objects", objects, "--grasps", left), str(path), "left hand",
                    "hand.side is 'right'")
+    from obman_gen.verified import seal
+
+    other = tmp_path / "other_hand"
+    shutil.copytree(grasps, other)
+    path = edit_first_grasp(other)
+    data = json.loads(path.read_text())
+    assert data["hand"]["name"] == "anny-hand" and len(data["hand"]["digest"]) == 64  # recorded by the search
+    data["hand"] = {"name": "mano", "digest": "0" * 64}
+    path.write_text(json.dumps(data))
+    seal(path)
+    one_line_error(obman_gen(*render, "--objects", objects, "--grasps", other), str(path), "another hand model",
+                   "'mano'", "obman-gen grasp")
     nan = tmp_path / "nan"
     shutil.copytree(grasps, nan)
     path = edit_first_grasp(nan, mano_trans=[0.0, float("nan"), 0.0])

@@ -70,6 +70,16 @@ def _hand_digest(hand: RigidHand, pca) -> str:
     return _digest(hand.side, *[np.ascontiguousarray(a).tobytes() for a in arrays])
 
 
+def hand_record(hand_model) -> dict:
+    """What a grasp file records of the hand its poses are for: the model's name and a digest of its
+    rest-pose geometry, skinning and kinematic tree (the pose of one hand model does not fit another:
+    its fingers would end elsewhere)."""
+    rest = hand_model.forward(np.zeros(48))
+    arrays = [rest.verts, rest.joints, hand_model.faces, hand_model.joint_weights, hand_model.parents]
+    return {"name": str(getattr(hand_model, "name", type(hand_model).__name__)),
+            "digest": _digest(*[np.ascontiguousarray(a, float).round(9).tobytes() for a in arrays])}
+
+
 def object_seed(seed: int, object_id: str) -> int:
     """The 63-bit seed of one object's search (recorded in each grasp as ``seed``)."""
     return int(stage_rng(seed, "grasp", object_id).integers(0, 2 ** 63 - 1))
@@ -83,8 +93,9 @@ def _mesh_path(entry: CatalogEntry, catalog_dir: Path | None) -> Path:
 
 
 def grasp_one(entry: CatalogEntry, hand: RigidHand, pca, params: SearchParams, seed: int, out_dir: Path,
-              catalog_dir: Path | None = None, max_displacement_mm: float = 0.0) -> dict:
-    """Search one catalog object; returns its summary row (``cached`` True when nothing was redone)."""
+              catalog_dir: Path | None = None, max_displacement_mm: float = 0.0, hand_rec: dict | None = None) -> dict:
+    """Search one catalog object; returns its summary row (``cached`` True when nothing was redone).
+    ``hand_rec`` (:func:`hand_record` of the hand model) is written into the grasp file."""
     out_path = grasp_file(out_dir, entry.class_id, entry.id)
     stats_path = grasp_stats_file(out_dir, entry.class_id, entry.id)
     mesh_path = _mesh_path(entry, catalog_dir)
@@ -93,7 +104,7 @@ def grasp_one(entry: CatalogEntry, hand: RigidHand, pca, params: SearchParams, s
     mesh_bytes = read_checked(mesh_path, remedy="rebuild the objects catalog")
     inputs = {k: getattr(entry, k) for k in ("id", "class_id", "com", "max_radius_m", "scale")}
     key = _digest(STAGE_VERSION, inputs, hashlib.sha256(mesh_bytes).hexdigest(), _hand_digest(hand, pca),
-                  asdict(params), int(seed), float(max_displacement_mm))
+                  asdict(params), int(seed), float(max_displacement_mm), hand_rec)
     grasps, stats = cached(out_path), cached(stats_path)  # None when missing or corrupt (warned, deleted)
     if grasps is not None and stats is not None:
         stats = json.loads(stats)
@@ -110,7 +121,7 @@ def grasp_one(entry: CatalogEntry, hand: RigidHand, pca, params: SearchParams, s
     records = [{**grasp_record(g, hand, hand.side, obj_seed), **g.checks} for g in result.grasps]
     kept_stats = [{**{k: r[k] for k in ("epsilon", "volume", "N_p", "palm_contact", "G", "max_penetration_mm")},
                    "squeezed": g.squeezed, **g.checks} for r, g in zip(records, result.grasps)]
-    write_object_grasps(out_path, entry.class_id, entry.id, entry.scale, records)
+    write_object_grasps(out_path, entry.class_id, entry.id, entry.scale, records, hand=hand_rec)
     seal(out_path)
     rows = result.evaluated
     summary = {"object_id": entry.id, "class_id": entry.class_id, "kept": len(records),
@@ -160,10 +171,10 @@ def stability_check(solid: ObjectGeometry, hand: RigidHand, max_displacement_mm:
 
 
 def _grasp_task(entry: CatalogEntry, hand: RigidHand, pca, params: SearchParams, seed: int, out_dir: Path,
-                catalog_dir, max_displacement_mm: float = 0.0):
+                catalog_dir, max_displacement_mm: float = 0.0, hand_rec: dict | None = None):
     """One object: (row, None) or (None, error message)."""
     try:
-        return grasp_one(entry, hand, pca, params, seed, out_dir, catalog_dir, max_displacement_mm), None
+        return grasp_one(entry, hand, pca, params, seed, out_dir, catalog_dir, max_displacement_mm, hand_rec), None
     except Exception as exc:  # one bad object never stops the batch; its error is recorded
         return None, f"{type(exc).__name__}: {exc}"
 
@@ -188,7 +199,7 @@ def _search_all(entries, hand_model, side, params, seed, out_dir, catalog_dir, w
     from concurrent.futures.process import BrokenProcessPool
     from multiprocessing import get_context
 
-    args = (params, seed, out_dir, catalog_dir, max_displacement_mm)
+    args = (params, seed, out_dir, catalog_dir, max_displacement_mm, hand_record(hand_model))
     if workers > 1 and len(entries) > 1:
         token = os.urandom(8).hex()
         with ProcessPoolExecutor(max_workers=min(workers, len(entries)), mp_context=get_context("spawn")) as pool:

@@ -128,9 +128,13 @@ def built_objects(folder: Path) -> list[CatalogEntry]:
     return entries
 
 
-def check_built_grasps(folder: Path, objects: Path, entries: list[CatalogEntry], side: str) -> None:
+def check_built_grasps(folder: Path, objects: Path, entries: list[CatalogEntry], side: str,
+                       hand: dict | None = None) -> None:
     """Refuse a grasp folder built earlier (``grasp --out``) that holds no grasp file for the catalog,
-    a grasp file that does not match its size and hash record, or grasps of the other hand than ``side``."""
+    a grasp file that does not match its size and hash record, grasps of the other hand than ``side``,
+    or a file whose ``hand`` record (:func:`obman_gen.grasps.search.hand_record`) is not ``hand``'s: the
+    poses of one hand model put another's fingers elsewhere. Files without the record (ObMan's released
+    grasps, made for MANO) are taken as they are."""
     folder = Path(folder)
     command = f"`obman-gen grasp --recipe R --objects {objects} --out {folder}`"
     hint = f"build them with {command}"
@@ -143,9 +147,17 @@ def check_built_grasps(folder: Path, objects: Path, entries: list[CatalogEntry],
     for path in present:
         data = read_verified(path, remedy=f"rebuild it with {command} (redoes only what fails)")
         try:
-            sides = {g.get("side") for g in parse_object_grasps(data, str(path))["grasps"]}
+            parsed = parse_object_grasps(data, str(path))
         except ValueError as exc:
             raise ObmanError(f"--grasps {folder}: {exc}; {hint}") from None
+        theirs = parsed.get("hand")
+        if hand is not None and theirs is not None and (not isinstance(theirs, dict)
+                                                        or theirs.get("digest") != hand["digest"]):
+            name = theirs.get("name", "?") if isinstance(theirs, dict) else "?"
+            raise ObmanError(f"--grasps {folder}: {path} holds grasps searched for another hand model ({name!r}, not "
+                             f"the recipe's {hand['name']!r} of hand.source); its poses would not touch the object "
+                             f"with this hand: {hint} for this recipe")
+        sides = {g.get("side") for g in parsed["grasps"]}
         other = "/".join(sorted(map(str, sides - {side})))
         if other:
             raise ObmanError(f"--grasps {folder}: {path} holds grasps of the {other} hand, the recipe's hand.side "
@@ -168,6 +180,7 @@ def build_stages(recipe: Recipe, progress: bool = True, objects: Path | None = N
     when the recipe draws from them. ``objects`` (a
     catalog folder of ``objects build --out``) and ``grasps`` (a folder of ``grasp --out``) are used
     instead of building them; grasps missing for a given catalog are built for it in the cache."""
+    from obman_gen.grasps.search import hand_record
     from obman_gen.models.hand import load_hand
 
     refuse_spawn_reimport()
@@ -182,7 +195,7 @@ def build_stages(recipe: Recipe, progress: bool = True, objects: Path | None = N
     if grasps is None:
         grasps, _ = build_grasp_files(recipe, objects, entries, out, progress=progress)
     else:
-        check_built_grasps(grasps, objects, entries, hand.side)
+        check_built_grasps(grasps, objects, entries, hand.side, hand_record(hand))
     backgrounds = build_backgrounds(recipe, progress=progress) if uses_rooms(recipe) else None
     hand_info = {"model": hand.name, "side": hand.side, "num_verts": int(hand.num_verts),
                  "faces": hand.faces.tolist(), "tip_vertex_ids": hand.tip_vertex_ids.tolist()}
