@@ -101,6 +101,7 @@ class Grasp:
     step: int = -1
     outside: float = 1.0  # how far the wrench hull misses the origin (0 when force closure)
     squeezed: bool = False
+    alternative: bool = False  # one of a chain's next-best grasps (not its best): offered after a refusal
     checks: dict = field(default_factory=dict)  # what an ``accept`` check of GraspSearch.run recorded
 
 
@@ -358,6 +359,7 @@ class GraspSearch:
         q = self.close(g.R, g.trans, g.q, depth=self.squeeze_depth_m if depth_m is None else depth_m)
         s = self.score(g.R, g.trans, q, g.candidate, g.step)
         s.squeezed = True
+        s.alternative = g.alternative
         return s
 
     @property
@@ -497,7 +499,9 @@ class GraspSearch:
             chain = self.anneal(s, g, rng, c, log)
             if chain:
                 yield chain[0]
-                rest += chain[1:1 + ALTERNATIVES]
+                for a in chain[1:1 + ALTERNATIVES]:
+                    a.alternative = True
+                    rest.append(a)
         yield from sorted(rest, key=lambda g: (-g.G, g.candidate, g.step))
 
     def _kept_squeeze(self, g: Grasp) -> Grasp | None:

@@ -107,6 +107,47 @@ def test_kept_grasps_are_simulated_and_a_refused_one_is_replaced(tmp_path, monke
     assert tuple(data["grasps"][0])[:len(GRASP_FIELDS)] == GRASP_FIELDS
 
 
+def test_an_alternative_grasp_must_hold_along_six_more_directions(monkeypatch):
+    """A chain's best grasp is judged on the six axis directions; an alternative (a chain's next-best,
+    tried after a refusal) also on CONFIRM_DIRECTIONS, all twelve by the same rule, and a simulation
+    stops once the directions so far refuse the grasp whatever the rest give."""
+    from grasping.search import Grasp
+    from obman_gen.grasps import physics
+    from obman_gen.grasps.search import CONFIRM_DIRECTIONS, DIRECTIONS, rigid_hand_of, stability_check
+
+    assert np.allclose(np.linalg.norm(CONFIRM_DIRECTIONS, axis=1), 1.0)
+    assert np.allclose(CONFIRM_DIRECTIONS.sum(axis=0), 0.0) and np.abs(CONFIRM_DIRECTIONS @ DIRECTIONS.T).max() < 0.7
+    figures = {}
+
+    def published(geom, verts, dirs, *, hand_faces, until=None):
+        moved = []
+        for mm in figures["first" if np.array_equal(dirs, DIRECTIONS) else "confirm"]:
+            moved.append(mm / 1e3)
+            if until is not None and until(moved):
+                break
+        return moved, "vhacd"
+
+    monkeypatch.setattr(physics, "published_displacements", published)
+    hand, _ = rigid_hand_of(BoxHandModel())
+    accept = stability_check(None, hand, 8.0)
+
+    def grasp(alternative):
+        return Grasp(np.eye(3), np.zeros(3), np.zeros(20), [], 1.0, 1.0, 5, True, 1.0, 0.0, 0.0, True, "",
+                     alternative=alternative)
+
+    figures.update(first=[4.0] * 6, confirm=[30.0] * 6)  # passes six, not twelve
+    best, other = grasp(False), grasp(True)
+    assert accept(best) and best.checks["displacement_mm"]["published"] == [4.0] * 6
+    assert not accept(other)
+    assert other.checks["displacement_mm"]["published"] == [4.0] * 6 + [30.0] * 3  # 24 + 90 > 12 x 8 after three
+    figures.update(confirm=[10.0] * 6)  # twelve average 7 mm
+    again = grasp(True)
+    assert accept(again) and again.checks["displacement_mm"]["published"] == [4.0] * 6 + [10.0] * 6
+    figures.update(first=[1.0, 1.0, 40.0, 1.0, 1.0, 1.0])  # one direction over 4 x 8 mm: refused there
+    worst = grasp(False)
+    assert not accept(worst) and worst.checks["displacement_mm"]["published"] == [1.0, 1.0, 40.0]
+
+
 def test_summary_line_counts_objects_with_fewer_grasps():
     from obman_gen.grasps.search import summary_line
 

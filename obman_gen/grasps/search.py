@@ -1,7 +1,7 @@
 """The grasp stage: search grasps for every object of a processed catalog and write the files.
 
 One JSON per object in ObMan's wrapper (see :mod:`grasping.io`), ``<out>/<class_id>_<id>.json`` (each
-grasp with ``displacement_mm`` = {"published": [6 mm]} when ``grasp.max_displacement_mm`` > 0, see
+grasp with ``displacement_mm`` = {"published": [6 or 12 mm]} when ``grasp.max_displacement_mm`` > 0, see
 :func:`stability_check`), and beside it ``<class_id>_<id>.stats.json``: the cache key, timings, the
 grasps the check refused and one row per evaluated hand pose.
 A file is rebuilt only when its inputs change (catalog entry, mesh bytes, hand arrays, grasp keys,
@@ -32,8 +32,11 @@ from obman_gen.verified import cached, read_checked, seal
 if TYPE_CHECKING:
     from obman_gen.objects.catalog import CatalogEntry
 
-STAGE_VERSION = 4  # 4: grasps simulated by default (grasp.max_displacement_mm 5, the mean rule of ``holds``)
+STAGE_VERSION = 6  # 6: a refused chain offers its next-best grasps, each checked along 12 directions; grasp.rounds
 DIRECTIONS = np.vstack([np.eye(3), -np.eye(3)])  # gravity directions of the stability check (object frame)
+# six more for an alternative grasp (see stability_check): DIRECTIONS turned 60 deg about (1, 1, 1), each 48
+# deg from the nearest of the first six
+CONFIRM_DIRECTIONS = np.array([[2, 2, -1], [-1, 2, 2], [2, -1, 2], [-2, -2, 1], [1, -2, -2], [-2, 1, -2]]) / 3.0
 WORST_SHARE = 4.0  # no direction may move the object more than this times grasp.max_displacement_mm
 PCA_COMPONENTS = 6  # pre-shapes use the hand's first PCA components (see rigid_hand_of)
 
@@ -151,21 +154,35 @@ def holds(published_mm, max_displacement_mm: float) -> bool:
 
 def stability_check(solid: ObjectGeometry, hand: RigidHand, max_displacement_mm: float):
     """``accept(grasp)`` for :meth:`GraspSearch.run`: the grasp's published-protocol displacement under
-    gravity along each of DIRECTIONS passes :func:`holds`. Records ``checks["displacement_mm"]`` =
-    {"published": [mm, in DIRECTIONS order]}: all six for a kept grasp; for a refused one, up to the
-    direction that decided it (the worst cap exceeded, or the sum already over six times the mean bound)."""
+    gravity along each of DIRECTIONS passes :func:`holds`; for an alternative grasp (a chain's next-best,
+    offered because a grasp of that chain or another was refused), along CONFIRM_DIRECTIONS as well, all
+    twelve passing :func:`holds`. One direction's figure is mostly noise (see grasping/README.md): of many
+    tries, some pass six directions by luck, so a re-try needs the stronger evidence. Records
+    ``checks["displacement_mm"]`` = {"published": [mm, in DIRECTIONS then CONFIRM_DIRECTIONS order]}: all
+    of them for a kept grasp; for a refused one, up to the direction that decided it (the worst cap
+    exceeded, or the sum already over the mean bound times the number of directions)."""
     from obman_gen.grasps.physics import published_displacements
 
-    def decided(moved) -> bool:
-        mm = 1e3 * np.asarray(moved)
-        return bool(mm.max() > WORST_SHARE * max_displacement_mm or mm.sum() > len(DIRECTIONS) * max_displacement_mm)
+    def refused_whatever_follows(before: list, n: int):
+        """``until`` of the simulation: the directions so far refuse the grasp whatever the others give
+        (the worst cap exceeded, or the sum over the mean bound times the ``n`` directions in all)."""
+        def decided(moved) -> bool:
+            mm = np.concatenate([before, 1e3 * np.asarray(moved)])
+            return bool(mm.max() > WORST_SHARE * max_displacement_mm or mm.sum() > n * max_displacement_mm)
+        return decided
 
     def accept(g) -> bool:
         verts = hand.skin(hand.forward(g.R, g.trans, g.q))
-        moved, _ = published_displacements(solid, verts, DIRECTIONS, hand_faces=hand.faces, until=decided)
-        published = [round(1e3 * x, 3) for x in moved]
-        g.checks["displacement_mm"] = {"published": published}
-        return len(published) == len(DIRECTIONS) and holds(published, max_displacement_mm)
+        published: list = []
+        sets = (DIRECTIONS, CONFIRM_DIRECTIONS) if g.alternative else (DIRECTIONS,)
+        for dirs in sets:
+            until = refused_whatever_follows(list(published), len(published) + len(dirs))
+            moved, _ = published_displacements(solid, verts, dirs, hand_faces=hand.faces, until=until)
+            published += [round(1e3 * x, 3) for x in moved]
+            g.checks["displacement_mm"] = {"published": published}
+            if len(moved) < len(dirs) or not holds(published, max_displacement_mm):
+                return False
+        return True
 
     return accept
 
