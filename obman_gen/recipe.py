@@ -147,8 +147,9 @@ class GraspConfig:
                                  "grasps.", lo=0.0)
     max_displacement_mm: float = key(8.0, "Keep only grasps that hold: each grasp about to be kept is simulated "
                                            "in PyBullet by the published protocol (Hasson et al. 2019) with gravity "
-                                           "along the object's six axis directions; a grasp whose mean displacement "
-                                           "exceeds this, or whose worst exceeds 4 x this, is replaced by the next "
+                                           "along the object's six axis directions (twelve for a chain's next-best "
+                                           "grasp, tried after a refusal); a grasp whose mean displacement exceeds "
+                                           "this, or whose worst exceeds 4 x this, is replaced by the next "
                                            "candidate. 0: no simulation.", lo=0.0)
     workers: int = key(0, "Processes searching objects at once (0 = one per core); does not change the result.",
                        lo=0)
