@@ -14,7 +14,7 @@ busy machine; wall time is printed too. Prints figures, asserts nothing.
 ``--physics`` simulates every kept grasp again, under gravity directions drawn at random (uniform on
 the sphere, seeded, not the search's six axis directions: in a dataset "down the image" is random
 relative to the hand): the published protocol (Hasson et al. 2019) along EVAL_DIRECTIONS of them and
-the strict test (recipe mu, 1 s; about 3 CPU s each) along the first ``--strict-directions``; then the
+the strict test (recipe mu, 1 s; up to 1 CPU s each) along the first ``--strict-directions``; then the
 issue's targets beside the figures. ``--against REV`` runs the grasp stage of git revision REV (a
 detached ``git worktree`` in a temporary folder, its own recipe defaults) on the same objects in a
 subprocess, and prints its CPU time per object and the ratio (with ``--physics``, its grasps' figures too).
@@ -128,6 +128,8 @@ def main() -> None:
     ap.add_argument("--squeeze-mm", type=float, help="grasp.squeeze_mm (default: the recipe's)")
     ap.add_argument("--max-displacement-mm", type=float, help="grasp.max_displacement_mm (default: the recipe's; "
                                                                 "0: no stability check)")
+    ap.add_argument("--strict-check", type=int, help="grasp.strict_directions: strict-test directions of the "
+                                                        "search's check (default: the recipe's; 0: none)")
     ap.add_argument("--physics", action="store_true", help="simulate the kept grasps again, print the targets")
     ap.add_argument("--strict-directions", type=int, default=3, help="strict-test directions per kept grasp")
     ap.add_argument("--against", metavar="REV", help="also run the grasp stage of this git revision")
@@ -146,7 +148,7 @@ def main() -> None:
         entries = procedural_catalog(args.work, args.per_class, args.seed, 0.2)
         catalog_dir = None
     overrides = {"candidates": args.candidates, "anneal_steps": args.anneal_steps, "squeeze_mm": args.squeeze_mm,
-                 "max_displacement_mm": args.max_displacement_mm}
+                 "max_displacement_mm": args.max_displacement_mm, "strict_directions": args.strict_check}
     cfg = replace(GraspConfig(), **{k: v for k, v in overrides.items() if v is not None})
     tag = "_".join(f"{k[0]}{getattr(cfg, k):g}" for k in overrides)
     out = args.work / f"grasps_{tag}_s{args.seed}"

@@ -66,6 +66,24 @@ def test_simulation_rests_falls_and_holds(tmp_path, cache):
     assert physics.simulate_displacement(geom, walls, G, hand_faces=wall_faces, friction=0.0)[0] == physics.DROP_M
 
 
+def test_until_settled_stops_a_resting_object_early_and_still_sees_a_drop(tmp_path, cache, monkeypatch):
+    """The search's use of the strict test stops at a checkpoint once the object has settled, with the
+    same verdict as the whole second: a cube on a plate stops at the first checkpoint, a free fall
+    still drops."""
+    geom = _geometry(tmp_path)
+    p = physics._pybullet()
+    steps, step = [], p.stepSimulation
+    monkeypatch.setattr(p, "stepSimulation", lambda **kw: (steps.append(1), step(**kw))[1])
+    plate, plate_faces = grid_wall((0, -0.0201, 0), (1, 0, 0), (0, 0, 1))
+    whole = physics.simulate_displacement(geom, plate, G, hand_faces=plate_faces)[0]
+    assert len(steps) == round(physics.SIM_SECONDS / physics.SIM_DT)
+    steps.clear()
+    early = physics.simulate_displacement(geom, plate, G, hand_faces=plate_faces, until_settled=True)[0]
+    assert len(steps) == physics.SETTLE_CHECKPOINTS[0] and early < 1e-3 and abs(early - whole) < 1e-3
+    far, far_faces = grid_wall((1, 1, 1), (1, 0, 0), (0, 0, 1))
+    assert physics.simulate_displacement(geom, far, G, hand_faces=far_faces, until_settled=True)[0] == physics.DROP_M
+
+
 def test_published_protocol_rests_falls_and_holds(tmp_path, cache):
     """The published protocol (35 steps of 1/240 s, 9.8 m/s^2, friction 3, restitution 0.5): a cube
     falls freely 1/2 g t^2 beside the hand, rests on a plate under it, and is held between two walls

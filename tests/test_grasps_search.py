@@ -113,7 +113,7 @@ def test_an_alternative_grasp_must_hold_along_six_more_directions(monkeypatch):
     stops once the directions so far refuse the grasp whatever the rest give."""
     from grasping.search import Grasp
     from obman_gen.grasps import physics
-    from obman_gen.grasps.search import CONFIRM_DIRECTIONS, DIRECTIONS, rigid_hand_of, stability_check
+    from obman_gen.grasps.search import CONFIRM_DIRECTIONS, DIRECTIONS, StabilityRule, rigid_hand_of, stability_check
 
     assert np.allclose(np.linalg.norm(CONFIRM_DIRECTIONS, axis=1), 1.0)
     assert np.allclose(CONFIRM_DIRECTIONS.sum(axis=0), 0.0) and np.abs(CONFIRM_DIRECTIONS @ DIRECTIONS.T).max() < 0.7
@@ -129,7 +129,7 @@ def test_an_alternative_grasp_must_hold_along_six_more_directions(monkeypatch):
 
     monkeypatch.setattr(physics, "published_displacements", published)
     hand, _ = rigid_hand_of(BoxHandModel())
-    accept = stability_check(None, hand, 8.0)
+    accept = stability_check(None, hand, StabilityRule(8.0))
 
     def grasp(alternative):
         return Grasp(np.eye(3), np.zeros(3), np.zeros(20), [], 1.0, 1.0, 5, True, 1.0, 0.0, 0.0, True, "",
@@ -146,6 +146,46 @@ def test_an_alternative_grasp_must_hold_along_six_more_directions(monkeypatch):
     figures.update(first=[1.0, 1.0, 40.0, 1.0, 1.0, 1.0])  # one direction over 4 x 8 mm: refused there
     worst = grasp(False)
     assert not accept(worst) and worst.checks["displacement_mm"]["published"] == [1.0, 1.0, 40.0]
+
+
+def test_the_strict_test_follows_the_published_check_and_a_drop_refuses(monkeypatch):
+    """After the published check passes, the strict test runs along the first ``strict_directions``
+    STRICT_DIRECTIONS with the recipe's friction and its early stop; an object dropped in any refuses
+    the grasp, and a grasp the published check refuses is not simulated by it."""
+    from grasping.search import Grasp
+    from obman_gen.grasps import physics
+    from obman_gen.grasps.search import STRICT_DIRECTIONS, StabilityRule, rigid_hand_of, stability_check
+
+    assert np.allclose(STRICT_DIRECTIONS[0], -STRICT_DIRECTIONS[1])  # an opposite pair first
+    published_mm, strict_m, calls = [4.0] * 6, [], []
+
+    def published(geom, verts, dirs, *, hand_faces, until=None):
+        return [mm / 1e3 for mm in published_mm], "vhacd"
+
+    def strict(geom, verts, gravity, *, hand_faces, friction, until_settled):
+        calls.append((gravity, friction, until_settled))
+        return strict_m[len(calls) - 1], "vhacd"
+
+    monkeypatch.setattr(physics, "published_displacements", published)
+    monkeypatch.setattr(physics, "simulate_displacement", strict)
+    hand, _ = rigid_hand_of(BoxHandModel())
+    accept = stability_check(None, hand, StabilityRule(8.0, strict_directions=2, friction=0.7))
+
+    def grasp():
+        return Grasp(np.eye(3), np.zeros(3), np.zeros(20), [], 1.0, 1.0, 5, True, 1.0, 0.0, 0.0, True, "")
+
+    strict_m[:] = [0.002, 0.003]
+    held = grasp()
+    assert accept(held) and held.checks["displacement_mm"] == {"published": [4.0] * 6, "strict": [2.0, 3.0]}
+    assert [c[1:] for c in calls] == [(0.7, True)] * 2
+    assert np.allclose([c[0] for c in calls], 9.81 * STRICT_DIRECTIONS[:2])
+    calls.clear()
+    strict_m[:] = [physics.DROP_M, 0.001]
+    dropped = grasp()
+    assert not accept(dropped) and dropped.checks["displacement_mm"]["strict"] == [50.0] and len(calls) == 1
+    calls.clear()
+    published_mm[:] = [40.0] * 6
+    assert not accept(grasp()) and not calls
 
 
 def test_summary_line_counts_objects_with_fewer_grasps():

@@ -1,9 +1,10 @@
 """The grasp stage: search grasps for every object of a processed catalog and write the files.
 
 One JSON per object in ObMan's wrapper (see :mod:`grasping.io`), ``<out>/<class_id>_<id>.json`` (each
-grasp with ``displacement_mm`` = {"published": [6 or 12 mm]} when ``grasp.max_displacement_mm`` > 0, see
-:func:`stability_check`), and beside it ``<class_id>_<id>.stats.json``: the cache key, timings, the
-grasps the check refused and one row per evaluated hand pose.
+grasp with ``displacement_mm`` = {"published": [6 or 12 mm], "strict": [mm per direction]} when
+``grasp.max_displacement_mm`` > 0, see :func:`stability_check`), and beside it
+``<class_id>_<id>.stats.json``: the cache key, timings, the grasps the check refused and one row per
+evaluated hand pose.
 A file is rebuilt only when its inputs change (catalog entry, mesh bytes, hand arrays, grasp keys,
 seed, stage version), so a rerun is instant. One object failing never stops the batch: its error
 is recorded in ``<out>/grasp_errors.json`` and in the summary.
@@ -14,7 +15,7 @@ from __future__ import annotations
 import hashlib
 import io
 import json
-from dataclasses import asdict
+from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -32,13 +33,29 @@ from obman_gen.verified import cached, read_checked, seal
 if TYPE_CHECKING:
     from obman_gen.objects.catalog import CatalogEntry
 
-STAGE_VERSION = 6  # 6: a refused chain offers its next-best grasps, each checked along 12 directions; grasp.rounds
+STAGE_VERSION = 7  # 7: the strict test in the stability check (grasp.strict_directions)
 DIRECTIONS = np.vstack([np.eye(3), -np.eye(3)])  # gravity directions of the stability check (object frame)
 # six more for an alternative grasp (see stability_check): DIRECTIONS turned 60 deg about (1, 1, 1), each 48
 # deg from the nearest of the first six
 CONFIRM_DIRECTIONS = np.array([[2, 2, -1], [-1, 2, 2], [2, -1, 2], [-2, -2, 1], [1, -2, -2], [-2, 1, -2]]) / 3.0
 WORST_SHARE = 4.0  # no direction may move the object more than this times grasp.max_displacement_mm
+# the strict test's gravity directions (object frame), opposite pairs in turn: CONFIRM_DIRECTIONS 0 and 3, ...
+STRICT_DIRECTIONS = CONFIRM_DIRECTIONS[[0, 3, 1, 4, 2, 5]]
 PCA_COMPONENTS = 6  # pre-shapes use the hand's first PCA components (see rigid_hand_of)
+
+
+@dataclass(frozen=True)
+class StabilityRule:
+    """The recipe's keys of the stability check (see :func:`stability_check`); ``max_displacement_mm``
+    0 turns it off."""
+    max_displacement_mm: float = 0.0
+    strict_directions: int = 0
+    friction: float = 0.4
+
+    @classmethod
+    def from_config(cls, cfg) -> StabilityRule:
+        return cls(float(getattr(cfg, "max_displacement_mm", 0.0)), int(getattr(cfg, "strict_directions", 0)),
+                   float(getattr(cfg, "mu", 0.4)))
 
 
 def rigid_hand_of(hand_model, side: str | None = None) -> tuple[RigidHand, tuple | None]:
@@ -96,7 +113,8 @@ def _mesh_path(entry: CatalogEntry, catalog_dir: Path | None) -> Path:
 
 
 def grasp_one(entry: CatalogEntry, hand: RigidHand, pca, params: SearchParams, seed: int, out_dir: Path,
-              catalog_dir: Path | None = None, max_displacement_mm: float = 0.0, hand_rec: dict | None = None) -> dict:
+              catalog_dir: Path | None = None, rule: StabilityRule = StabilityRule(),
+              hand_rec: dict | None = None) -> dict:
     """Search one catalog object; returns its summary row (``cached`` True when nothing was redone).
     ``hand_rec`` (:func:`hand_record` of the hand model) is written into the grasp file."""
     out_path = grasp_file(out_dir, entry.class_id, entry.id)
@@ -107,7 +125,7 @@ def grasp_one(entry: CatalogEntry, hand: RigidHand, pca, params: SearchParams, s
     mesh_bytes = read_checked(mesh_path, remedy="rebuild the objects catalog")
     inputs = {k: getattr(entry, k) for k in ("id", "class_id", "com", "max_radius_m", "scale")}
     key = _digest(STAGE_VERSION, inputs, hashlib.sha256(mesh_bytes).hexdigest(), _hand_digest(hand, pca),
-                  asdict(params), int(seed), float(max_displacement_mm), hand_rec)
+                  asdict(params), int(seed), asdict(rule), hand_rec)
     grasps, stats = cached(out_path), cached(stats_path)  # None when missing or corrupt (warned, deleted)
     if grasps is not None and stats is not None:
         stats = json.loads(stats)
@@ -119,7 +137,7 @@ def grasp_one(entry: CatalogEntry, hand: RigidHand, pca, params: SearchParams, s
     solid = ObjectGeometry(str(mesh_path), mesh.vertices, mesh.faces)  # the depths validate and stats measure
     obj = GraspObject(mesh, com=entry.com, max_radius=entry.max_radius_m, exact=lambda p: solid.signed_distance(p)[0])
     obj_seed = object_seed(seed, entry.id)
-    accept = stability_check(solid, hand, max_displacement_mm) if max_displacement_mm > 0 else None
+    accept = stability_check(solid, hand, rule) if rule.max_displacement_mm > 0 else None
     result = GraspSearch(hand, obj, params, pca=pca).run(obj_seed, accept)
     records = [{**grasp_record(g, hand, hand.side, obj_seed), **g.checks} for g in result.grasps]
     kept_stats = [{**{k: r[k] for k in ("epsilon", "volume", "N_p", "palm_contact", "G", "max_penetration_mm")},
@@ -152,16 +170,27 @@ def holds(published_mm, max_displacement_mm: float) -> bool:
     return bool(published_mm.mean() <= max_displacement_mm and published_mm.max() <= WORST_SHARE * max_displacement_mm)
 
 
-def stability_check(solid: ObjectGeometry, hand: RigidHand, max_displacement_mm: float):
-    """``accept(grasp)`` for :meth:`GraspSearch.run`: the grasp's published-protocol displacement under
-    gravity along each of DIRECTIONS passes :func:`holds`; for an alternative grasp (a chain's next-best,
-    offered because a grasp of that chain or another was refused), along CONFIRM_DIRECTIONS as well, all
-    twelve passing :func:`holds`. One direction's figure is mostly noise (see grasping/README.md): of many
-    tries, some pass six directions by luck, so a re-try needs the stronger evidence. Records
-    ``checks["displacement_mm"]`` = {"published": [mm, in DIRECTIONS then CONFIRM_DIRECTIONS order]}: all
-    of them for a kept grasp; for a refused one, up to the direction that decided it (the worst cap
-    exceeded, or the sum already over the mean bound times the number of directions)."""
-    from obman_gen.grasps.physics import published_displacements
+def stability_check(solid: ObjectGeometry, hand: RigidHand, rule: StabilityRule):
+    """``accept(grasp)`` for :meth:`GraspSearch.run`, two tests in turn:
+
+    1. the published protocol: the grasp's displacement under gravity along each of DIRECTIONS passes
+       :func:`holds` with ``rule.max_displacement_mm``; for an alternative grasp (a chain's next-best,
+       offered because a grasp of that chain or another was refused), along CONFIRM_DIRECTIONS as
+       well, all twelve passing :func:`holds`. One direction's figure is mostly noise (see
+       grasping/README.md): of many tries, some pass six directions by luck, so a re-try needs the
+       stronger evidence;
+    2. the strict test (:func:`~obman_gen.grasps.physics.simulate_displacement`, friction
+       ``rule.friction``, stopped once the object has settled) along the first
+       ``rule.strict_directions`` STRICT_DIRECTIONS: the object may not drop in any. The published
+       check does not select for it (its friction of 3 over 0.15 s forgives what 0.4 over 1 s does not).
+
+    Records ``checks["displacement_mm"]`` = {"published": [mm, in DIRECTIONS then CONFIRM_DIRECTIONS
+    order], "strict": [mm]}: all of them for a kept grasp; for a refused one, up to the direction that
+    decided it (the worst cap exceeded, the sum already over the mean bound times the number of
+    directions, or a drop)."""
+    from obman_gen.grasps.physics import DROP_M, GRAVITY, published_displacements, simulate_displacement
+
+    max_displacement_mm = rule.max_displacement_mm
 
     def refused_whatever_follows(before: list, n: int):
         """``until`` of the simulation: the directions so far refuse the grasp whatever the others give
@@ -182,16 +211,29 @@ def stability_check(solid: ObjectGeometry, hand: RigidHand, max_displacement_mm:
             g.checks["displacement_mm"] = {"published": published}
             if len(moved) < len(dirs) or not holds(published, max_displacement_mm):
                 return False
+        strict: list = []
+        for d in STRICT_DIRECTIONS[:rule.strict_directions]:
+            moved, _ = simulate_displacement(solid, verts, np.linalg.norm(GRAVITY) * d, hand_faces=hand.faces,
+                                             friction=rule.friction, until_settled=True)
+            strict.append(round(1e3 * moved, 3))
+            g.checks["displacement_mm"]["strict"] = strict
+            if moved >= DROP_M:
+                return False
         return True
 
     return accept
 
 
 def _grasp_task(entry: CatalogEntry, hand: RigidHand, pca, params: SearchParams, seed: int, out_dir: Path,
-                catalog_dir, max_displacement_mm: float = 0.0, hand_rec: dict | None = None):
-    """One object: (row, None) or (None, error message)."""
+                catalog_dir, rule: StabilityRule = StabilityRule(), hand_rec: dict | None = None):
+    """One object: (row, None) or (None, error message). BLAS runs on one thread: the search's matrices
+    are small, and OpenBLAS's idle threads spin (they added half again to its CPU time, the wall time
+    unchanged); objects run in parallel in processes instead (``grasp.workers``)."""
+    from threadpoolctl import threadpool_limits
+
     try:
-        return grasp_one(entry, hand, pca, params, seed, out_dir, catalog_dir, max_displacement_mm, hand_rec), None
+        with threadpool_limits(limits=1, user_api="blas"):
+            return grasp_one(entry, hand, pca, params, seed, out_dir, catalog_dir, rule, hand_rec), None
     except Exception as exc:  # one bad object never stops the batch; its error is recorded
         return None, f"{type(exc).__name__}: {exc}"
 
@@ -209,14 +251,14 @@ def _worker_task(token: str, hand_model, side, entry: CatalogEntry, *args):
     return _grasp_task(entry, *_WORKER_HAND[1], *args)
 
 
-def _search_all(entries, hand_model, side, params, seed, out_dir, catalog_dir, workers, max_displacement_mm):
+def _search_all(entries, hand_model, side, params, seed, out_dir, catalog_dir, workers, rule):
     """Each entry's (row, error), in order, from ``workers`` processes or this one."""
     import os
     from concurrent.futures import ProcessPoolExecutor
     from concurrent.futures.process import BrokenProcessPool
     from multiprocessing import get_context
 
-    args = (params, seed, out_dir, catalog_dir, max_displacement_mm, hand_record(hand_model))
+    args = (params, seed, out_dir, catalog_dir, rule, hand_record(hand_model))
     if workers > 1 and len(entries) > 1:
         token = os.urandom(8).hex()
         with ProcessPoolExecutor(max_workers=min(workers, len(entries)), mp_context=get_context("spawn")) as pool:
@@ -258,8 +300,8 @@ def build_grasps(catalog_entries: list[CatalogEntry], hand_model, cfg, seed: int
     entries = [e for e in catalog_entries if e.status == "ok"]
     catalog_dir = Path(catalog_dir) if catalog_dir else None
     rows, errors = [], {}
-    max_displacement_mm = float(getattr(cfg, "max_displacement_mm", 0.0))
-    results = _search_all(entries, hand_model, side, params, seed, out_dir, catalog_dir, workers, max_displacement_mm)
+    rule = StabilityRule.from_config(cfg)
+    results = _search_all(entries, hand_model, side, params, seed, out_dir, catalog_dir, workers, rule)
     for entry, (row, error) in tqdm(zip(entries, results), total=len(entries), desc="grasps", unit="object",
                                     disable=not progress):
         if error is None:
