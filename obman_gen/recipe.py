@@ -151,9 +151,10 @@ class GraspConfig:
                                            "grasp, tried after a refusal); a grasp whose mean displacement exceeds "
                                            "this, or whose worst exceeds 4 x this, is replaced by the next "
                                            "candidate. 0: no simulation.", lo=0.0)
-    strict_directions: int = key(2, "Then the strict test (friction mu, 1 s; what `stats` reports as strict) along "
+    strict_directions: int = key(2, "Then (with max_displacement_mm > 0) the strict test (friction mu, 1 s; what "
+                                    "`stats` reports as strict) along "
                                     "this many fixed gravity directions: a grasp the object drops out of in any "
-                                    "is replaced too. About 0.3 CPU s per direction; 0: published protocol only.",
+                                    "is replaced too. 0.3-0.8 CPU s per direction; 0: published protocol only.",
                                  lo=0, hi=6)
     workers: int = key(0, "Processes searching objects at once (0 = one per core); does not change the result.",
                        lo=0)

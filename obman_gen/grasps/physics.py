@@ -34,7 +34,7 @@ HAND_CELL_M = 0.02  # the hand is simulated as static pieces: its faces binned o
 DROP_M = 0.05  # a simulation stops once the object is this far away and touches nothing: dropped
 # The grasp search's use of the strict test only asks whether the object drops; it stops early at one of
 # SETTLE_CHECKPOINTS (steps) once the object has moved slower than SETTLED_SPEED over the SETTLE_WINDOW
-# steps before (measured on 212 simulations of kept grasps: 3 of 46 drops looked settled at step 60)
+# steps before (on 212 simulations of kept grasps 3 of 46 drops looked settled at a checkpoint)
 SETTLE_CHECKPOINTS, SETTLE_WINDOW, SETTLED_SPEED = (60, 120, 180), 6, 0.02  # steps, steps, m/s
 
 # The published protocol (Hasson et al. 2019, hassony2/obman_train mano_train/simulation/simulate.py)
