@@ -171,6 +171,17 @@ def main() -> None:
     if cfg.max_displacement_mm > 0:
         print(f"stability check: {len(refused)} grasps refused (replaced by the next candidate), "
               f"{sum(r.get('physics_cpu_seconds', 0.0) for r in fresh):.1f} CPU s simulating")
+        full = [r for r in fresh if r["kept"] >= cfg.keep]
+        if full:  # what the check costs when nothing is refused: the floor of the search's physics
+            floor = [sum(g.get("check_cpu_seconds", 0.0) for g in r["kept_grasps"]) for r in full]
+            spent = sum(g.get("check_cpu_seconds", 0.0) for r in fresh for g in r["kept_grasps"])
+            print(f"the check of the kept grasps alone: median {statistics.median(floor):.2f} CPU s per object with "
+                  f"{cfg.keep} grasps ({100 * spent / max(1e-9, sum(r['physics_cpu_seconds'] for r in fresh)):.0f}% "
+                  f"of the simulating; the rest is refused grasps)")
+        clean = [r["cpu_seconds"] for r in full if not r["physics_refused"]]
+        if clean:
+            print(f"objects with {cfg.keep} grasps and no refusal: {len(clean)}, median {statistics.median(clean):.2f} "
+                  f"CPU s (the search's cost when the check refuses nothing)")
     if kept:
         pen = [g["max_penetration_mm"] for g in kept]
         print(f"kept grasps: {len(kept)}, penetration max {max(pen):.2f} mm median {statistics.median(pen):.2f} mm, "

@@ -103,6 +103,7 @@ class Grasp:
     squeezed: bool = False
     alternative: bool = False  # one of a chain's next-best grasps (not its best): offered after a refusal
     checks: dict = field(default_factory=dict)  # what an ``accept`` check of GraspSearch.run recorded
+    check_cpu_seconds: float = 0.0  # the CPU time that check took
 
 
 @dataclass
@@ -467,10 +468,12 @@ class GraspSearch:
                     chosen = g  # the touching grasp when no squeeze of it is kept
                 if chosen is not None and accept is not None:
                     c1 = time.process_time()
-                    if not accept(chosen):
+                    passed = accept(chosen)
+                    chosen.check_cpu_seconds = time.process_time() - c1
+                    accept_cpu += chosen.check_cpu_seconds
+                    if not passed:
                         refused.append(chosen)
                         chosen = None
-                    accept_cpu += time.process_time() - c1
                 if chosen is not None:
                     kept.append(chosen)
                     if len(kept) == self.p.keep:

@@ -1,6 +1,7 @@
 """The grasp stage glue: catalog in, one JSON per object, cache, errors recorded per object."""
 
 import json
+import time
 from types import SimpleNamespace
 
 import numpy as np
@@ -94,6 +95,9 @@ def test_kept_grasps_are_simulated_and_a_refused_one_is_replaced(tmp_path, monke
     def published(geom, verts, dirs, *, hand_faces, until=None):
         assert np.array_equal(dirs, DIRECTIONS) and len(hand_faces)
         calls.append(len(calls))
+        busy = time.process_time() + 0.05  # a simulation's CPU time, which the stats record per grasp
+        while time.process_time() < busy:
+            pass
         return ([0.5] * 6 if len(calls) == 1 else [0.001] * 6), "vhacd"  # the first grasp moves 500 mm: refused
 
     monkeypatch.setattr(physics, "published_displacements", published)
@@ -101,6 +105,8 @@ def test_kept_grasps_are_simulated_and_a_refused_one_is_replaced(tmp_path, monke
     summary = build_grasps(entries, BoxHandModel(), cfg, 5, tmp_path / "grasps", progress=False)
     row = summary["rows"][0]
     assert len(row["physics_refused"]) == 1 and row["physics_refused"][0]["displacement_mm"]["published"] == [500.0] * 6
+    checks = [row["physics_refused"][0]["check_cpu_seconds"], row["kept_grasps"][0]["check_cpu_seconds"]]
+    assert min(checks) >= 0.05 and sum(checks) == pytest.approx(row["physics_cpu_seconds"], abs=0.002)
     data = json.loads((tmp_path / "grasps" / "02876657_cap1.json").read_text())
     assert len(data["grasps"]) == 1 and len(calls) == 2
     assert data["grasps"][0]["displacement_mm"] == {"published": [1.0] * 6}

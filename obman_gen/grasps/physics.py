@@ -198,8 +198,9 @@ def simulate_displacement(geom: ObjectGeometry, hand_points: np.ndarray, gravity
         hand_faces = np.asarray(hand_faces, int)
         _, piece = np.unique(np.floor(hand_body[hand_faces].mean(axis=1) / HAND_CELL_M), axis=0, return_inverse=True)
         for k in range(piece.max() + 1):  # Bullet keeps <= 4 contact points per body pair: one body per cell
-            hand_shape = p.createCollisionShape(p.GEOM_MESH, vertices=hand_body.tolist(),
-                                                indices=hand_faces[piece.ravel() == k].ravel().tolist(),
+            used, indices = np.unique(hand_faces[piece.ravel() == k], return_inverse=True)  # its vertices only
+            hand_shape = p.createCollisionShape(p.GEOM_MESH, vertices=hand_body[used].tolist(),
+                                                indices=indices.ravel().tolist(),
                                                 flags=p.GEOM_FORCE_CONCAVE_TRIMESH, **kw)
             hand = p.createMultiBody(baseMass=0, baseCollisionShapeIndex=hand_shape, **kw)
             p.changeDynamics(hand, -1, lateralFriction=1.0, restitution=0.0, collisionMargin=COLLISION_MARGIN,

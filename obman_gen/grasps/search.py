@@ -141,7 +141,8 @@ def grasp_one(entry: CatalogEntry, hand: RigidHand, pca, params: SearchParams, s
     result = GraspSearch(hand, obj, params, pca=pca).run(obj_seed, accept)
     records = [{**grasp_record(g, hand, hand.side, obj_seed), **g.checks} for g in result.grasps]
     kept_stats = [{**{k: r[k] for k in ("epsilon", "volume", "N_p", "palm_contact", "G", "max_penetration_mm")},
-                   "squeezed": g.squeezed, **g.checks} for r, g in zip(records, result.grasps)]
+                   "squeezed": g.squeezed, "check_cpu_seconds": round(g.check_cpu_seconds, 3), **g.checks}
+                  for r, g in zip(records, result.grasps)]
     write_object_grasps(out_path, entry.class_id, entry.id, entry.scale, records, hand=hand_rec)
     seal(out_path)
     rows = result.evaluated
@@ -150,7 +151,8 @@ def grasp_one(entry: CatalogEntry, hand: RigidHand, pca, params: SearchParams, s
                "seconds": round(result.seconds, 3), "cpu_seconds": round(result.cpu_seconds, 3),
                "squeeze_cpu_seconds": round(result.squeeze_cpu_seconds, 3),
                "physics_cpu_seconds": round(result.accept_cpu_seconds, 3),
-               "physics_refused": [{"G": g.G, "N_p": g.n_parts, "squeezed": g.squeezed, **g.checks}
+               "physics_refused": [{"G": g.G, "N_p": g.n_parts, "squeezed": g.squeezed,
+                                    "check_cpu_seconds": round(g.check_cpu_seconds, 3), **g.checks}
                                    for g in result.refused],
                "evaluated_per_cpu_second": round(len(rows) / max(result.cpu_seconds, 1e-9), 2),
                "valid_share": round(sum(bool(r.get("valid")) for r in rows) / max(1, len(rows)), 4),
