@@ -145,7 +145,7 @@ class GraspConfig:
     squeeze_mm: float = key(1.5, "After the search, close each kept grasp further until its links press this "
                                  "deep into the object (at most 0.75 x max_penetration_mm); 0 keeps touching "
                                  "grasps.", lo=0.0)
-    max_displacement_mm: float = key(8.0, "Keep only grasps that hold: each grasp about to be kept is simulated "
+    max_displacement_mm: float = key(7.0, "Keep only grasps that hold: each grasp about to be kept is simulated "
                                            "in PyBullet by the published protocol (Hasson et al. 2019) with gravity "
                                            "along the object's six axis directions (twelve for a chain's next-best "
                                            "grasp, tried after a refusal); a grasp whose mean displacement exceeds "
