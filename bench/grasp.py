@@ -246,8 +246,13 @@ def physics(entries: list[CatalogEntry], grasps_dir: Path, model, cfg, catalog_d
     pub, st = np.asarray(published) * 1e3, np.asarray(strict) * 1e3
     rows = summary["rows"]
     full = sum(r["kept"] >= cfg.keep for r in rows) / max(1, len(rows))
+    # the grasps are the sampled units (one grasp's directions are not independent): resample them
+    per_grasp = pub.reshape(-1, EVAL_DIRECTIONS).mean(axis=1)
+    boot = np.random.default_rng(0).choice(per_grasp, (2000, len(per_grasp))).mean(axis=1)
+    low, high = np.percentile(boot, [2.5, 97.5])
     print(f"published protocol, {len(pub)} simulations ({EVAL_DIRECTIONS} random directions per kept grasp): "
-          f"mean {pub.mean():.2f} mm (target <= 5), median {np.median(pub):.2f} mm, over 20 mm "
+          f"mean {pub.mean():.2f} mm (95% interval, resampling the grasps: {low:.2f}-{high:.2f}; target <= 5), "
+          f"median {np.median(pub):.2f} mm, over 20 mm "
           f"{100 * np.mean(pub > 20):.1f}% (target <= 5%)")
     if len(st):
         print(f"strict test (mu {cfg.mu}, 1 s), {len(st)} simulations: dropped "
