@@ -36,7 +36,7 @@ import numpy as np
 import trimesh
 
 from obman_gen.format import grasp_file
-from obman_gen.grasps.search import build_grasps, summary_line
+from obman_gen.grasps.search import build_grasps, short_lines, summary_line
 from obman_gen.objects.catalog import CatalogEntry, load_catalog
 from obman_gen.recipe import GraspConfig
 
@@ -166,7 +166,7 @@ def main() -> None:
     kept = [g for r in rows for g in r["kept_grasps"]]
     print(f"budget: {cfg.candidates} candidates + annealing {cfg.anneal_steps} steps on the best 2 x keep "
           f"candidates; squeeze {cfg.squeeze_mm:g} mm; max_displacement_mm {cfg.max_displacement_mm:g}")
-    print(summary_line(summary, cfg.keep))
+    print("\n".join([summary_line(summary, cfg.keep), *short_lines(rows, cfg.keep, cfg.rounds)]))
     refused = [g for r in rows for g in r.get("physics_refused", [])]
     if cfg.max_displacement_mm > 0:
         print(f"stability check: {len(refused)} grasps refused (replaced by the next candidate), "

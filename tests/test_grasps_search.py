@@ -201,3 +201,21 @@ def test_summary_line_counts_objects_with_fewer_grasps():
     assert summary_line(s, 2) == "grasps: 27 objects, 25 with 2 grasps, 2 with 1 grasp, 0 cached, 0 failed"
     s = {"objects": 3, "with_all_grasps": 3, "with_fewer": {0: 0, 1: 0}, "cached": 3, "failed": 0}
     assert summary_line(s, 2) == "grasps: 3 objects, 3 with 2 grasps, 3 cached, 0 failed"
+
+
+def test_each_object_short_of_grasps_gets_a_line_with_what_its_search_found():
+    """An object whose grasps were refused by the stability check is told to search more rounds; one
+    whose poses reach no force closure, that it may be too large for the hand; a full one gets no line."""
+    from obman_gen.grasps.search import short_lines
+
+    rows = [{"object_id": "jar1", "class_id": "03593526", "kept": 0, "evaluated": 920, "valid_share": 0.0152,
+             "physics_refused": [{}] * 12},
+            {"object_id": "can1", "class_id": "02946921", "kept": 1, "evaluated": 400, "valid_share": 0.0,
+             "physics_refused": []},
+            {"object_id": "mug1", "class_id": "03797390", "kept": 2, "evaluated": 124, "valid_share": 0.4,
+             "physics_refused": [{}]}]
+    lines = short_lines(rows, 2, 5)
+    assert len(lines) == 2
+    assert lines[0].startswith("  03593526_jar1: 0 of 2 grasps after 920 hand poses (14 valid, 12 refused")
+    assert "grasp.rounds, now 5" in lines[0]
+    assert "02946921_can1: 1 of 2" in lines[1] and "0 refused" in lines[1] and "objects.scale" in lines[1]

@@ -286,6 +286,26 @@ def summary_line(summary: dict, keep: int) -> str:
             f"{', ' + fewer if fewer else ''}, {summary['cached']} cached, {summary['failed']} failed")
 
 
+def short_lines(rows: list[dict], keep: int, rounds: int) -> list[str]:
+    """One line per object left with fewer than ``keep`` grasps: what its search found, and what may help."""
+    lines = []
+    for r in rows:
+        if r["kept"] >= keep:
+            continue
+        valid = round(r["valid_share"] * r["evaluated"])
+        refused = len(r.get("physics_refused", []))
+        head = (f"  {r['class_id']}_{r['object_id']}: {r['kept']} of {keep} grasps after {r['evaluated']} hand poses "
+                f"({valid} valid, {refused} refused by the stability check)")
+        if refused:
+            hint = (f"its grasps do not hold: more rounds (grasp.rounds, now {rounds}) may find one, or a larger "
+                    "grasp.max_displacement_mm keeps grasps that move more")
+        else:
+            hint = ("few of its poses reach force closure within the penetration bound: is it larger than the hand "
+                    "closes round? (objects.scale sets the objects' size)")
+        lines.append(f"{head}: {hint}")
+    return lines
+
+
 def build_grasps(catalog_entries: list[CatalogEntry], hand_model, cfg, seed: int, out_dir, progress: bool = True,
                  catalog_dir=None, workers: int = 1) -> dict:
     """Grasp files for every ``status == 'ok'`` catalog entry; returns a summary with per-object rows
@@ -316,5 +336,5 @@ def build_grasps(catalog_entries: list[CatalogEntry], hand_model, cfg, seed: int
     summary = {"objects": len(entries), "with_all_grasps": len(done), "with_fewer": short,
                "cached": sum(r["cached"] for r in rows), "failed": len(errors), "rows": rows, "errors": errors}
     if progress:
-        print(summary_line(summary, params.keep))
+        print("\n".join([summary_line(summary, params.keep), *short_lines(rows, params.keep, params.rounds)]))
     return summary
