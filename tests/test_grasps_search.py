@@ -205,7 +205,8 @@ def test_summary_line_counts_objects_with_fewer_grasps():
 
 def test_each_object_short_of_grasps_gets_a_line_with_what_its_search_found():
     """An object whose grasps were refused by the stability check is told to search more rounds; one
-    whose poses reach no force closure, that it may be too large for the hand; a full one gets no line."""
+    whose poses mostly reach no force closure, that it may be too large for the hand; a full one gets
+    no line."""
     from obman_gen.grasps.search import short_lines
 
     rows = [{"object_id": "jar1", "class_id": "03593526", "kept": 0, "evaluated": 920, "valid_share": 0.0152,
@@ -217,5 +218,5 @@ def test_each_object_short_of_grasps_gets_a_line_with_what_its_search_found():
     lines = short_lines(rows, 2, 5)
     assert len(lines) == 2
     assert lines[0].startswith("  03593526_jar1: 0 of 2 grasps after 920 hand poses (14 valid, 12 refused")
-    assert "grasp.rounds, now 5" in lines[0]
+    assert "grasp.rounds, now 5" in lines[0] and "objects.scale" in lines[0]  # refused, and 1.5% valid
     assert "02946921_can1: 1 of 2" in lines[1] and "0 refused" in lines[1] and "objects.scale" in lines[1]

@@ -41,6 +41,9 @@ CONFIRM_DIRECTIONS = np.array([[2, 2, -1], [-1, 2, 2], [2, -1, 2], [-2, -2, 1], 
 WORST_SHARE = 4.0  # no direction may move the object more than this times grasp.max_displacement_mm
 # the strict test's gravity directions (object frame), opposite pairs in turn: CONFIRM_DIRECTIONS 0 and 3, ...
 STRICT_DIRECTIONS = CONFIRM_DIRECTIONS[[0, 3, 1, 4, 2, 5]]
+# an object short of grasps with fewer valid hand poses than this share is said to be hard to close round
+# (the 24 bench objects with 2 grasps at the default: 4.7-44 % valid; the 124 mm jar with none: 1.5 %)
+FEW_VALID_SHARE = 0.03
 PCA_COMPONENTS = 6  # pre-shapes use the hand's first PCA components (see rigid_hand_of)
 
 
@@ -296,13 +299,14 @@ def short_lines(rows: list[dict], keep: int, rounds: int) -> list[str]:
         refused = len(r.get("physics_refused", []))
         head = (f"  {r['class_id']}_{r['object_id']}: {r['kept']} of {keep} grasps after {r['evaluated']} hand poses "
                 f"({valid} valid, {refused} refused by the stability check)")
+        hints = []
         if refused:
-            hint = (f"its grasps do not hold: more rounds (grasp.rounds, now {rounds}) may find one, or a larger "
-                    "grasp.max_displacement_mm keeps grasps that move more")
-        else:
-            hint = ("few of its poses reach force closure within the penetration bound: is it larger than the hand "
-                    "closes round? (objects.scale sets the objects' size)")
-        lines.append(f"{head}: {hint}")
+            hints.append(f"its grasps do not hold: more rounds (grasp.rounds, now {rounds}) may find one, or a larger "
+                         "grasp.max_displacement_mm keeps grasps that move more")
+        if r["valid_share"] < FEW_VALID_SHARE:
+            hints.append("few of its poses reach force closure within the penetration bound: is it larger than the "
+                         "hand closes round? (objects.scale sets the objects' size)")
+        lines.append("; ".join([head, *hints]))
     return lines
 
 
